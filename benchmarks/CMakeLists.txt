@@ -1,0 +1,5 @@
+find_package(benchmark REQUIRED CONFIG)
+file(GLOB AR_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(ar-bench ${AR_BENCH_SOURCES})
+target_link_libraries(ar-bench PRIVATE apparent_relief benchmark::benchmark CLI11::CLI11)
+target_compile_options(ar-bench PRIVATE ${AR_WARNINGS})

@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One executable for every test file; tests/support holds shared fixtures and the
+# double-precision CPU references of SPEC.md.
+file(GLOB AR_TEST_SOURCES CONFIGURE_DEPENDS
+  ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+add_executable(ar_tests ${AR_TEST_SOURCES})
+target_link_libraries(ar_tests PRIVATE apparent_relief GTest::gtest OpenMeshCore OpenMeshTools OpenEXR::OpenEXR PNG::PNG TinyGLTF::TinyGLTF)
+target_compile_options(ar_tests PRIVATE ${AR_WARNINGS})
+target_compile_definitions(ar_tests PRIVATE
+  AR_SHARED_DATA_DIR="${CMAKE_SOURCE_DIR}/../shared/data"
+  AR_TOOLS_DIR="${CMAKE_BINARY_DIR}/tools")
+foreach(tool ar-curvature ar-dump)
+  if(TARGET ${tool})
+    add_dependencies(ar_tests ${tool})
+  endif()
+endforeach()
+# Each test runs in its own process: a crash or a validation message fails only that test.
+gtest_discover_tests(ar_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)

@@ -1,0 +1,8 @@
+foreach(tool curvature dump)
+  set(src ${CMAKE_CURRENT_SOURCE_DIR}/${tool}_main.cpp)
+  if(EXISTS ${src})
+    add_executable(ar-${tool} ${src})
+    target_link_libraries(ar-${tool} PRIVATE apparent_relief CLI11::CLI11)
+    target_compile_options(ar-${tool} PRIVATE ${AR_WARNINGS})
+  endif()
+endforeach()
