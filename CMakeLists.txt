@@ -26,7 +26,9 @@ find_path(VOLK_INCLUDE_DIR volk.h REQUIRED)
 find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
 
 # Flags for the project's own code only (volk.c and system headers are not ours).
-set(AR_WARNINGS -Wall -Wextra)
+# -Wno-missing-field-initializers: Vulkan's `VkFoo info{VK_STRUCTURE_TYPE_FOO}` idiom
+# value-initializes every other member on purpose.
+set(AR_WARNINGS -Wall -Wextra -Wno-missing-field-initializers)
 if(AR_WERROR)
   list(APPEND AR_WARNINGS -Werror)
 endif()

@@ -1,0 +1,184 @@
+#include "engine/graph/compiled_graph.hpp"
+
+namespace ar {
+
+VkImage PassResources::image(ImageHandle h) const { return graph_->image(h); }
+VkImageView PassResources::view(ImageHandle h) const { return graph_->view(h); }
+VkFormat PassResources::format(ImageHandle h) const { return graph_->format(h); }
+VkExtent2D PassResources::extent(ImageHandle h) const { return graph_->extent(h); }
+const VulkanContext& PassResources::context() const { return graph_->context(); }
+
+VkImage CompiledGraph::image(ImageHandle h) const {
+  const ImageDecl& d = graph_.images()[h.index];
+  return d.imported ? d.import.image : images_[h.index].handle();
+}
+
+VkImageView CompiledGraph::view(ImageHandle h) const {
+  const ImageDecl& d = graph_.images()[h.index];
+  return d.imported ? d.import.view : images_[h.index].view();
+}
+
+Result<std::unique_ptr<CompiledGraph>> CompiledGraph::compile(const VulkanContext& ctx, RenderGraph graph,
+                                                             const CompileOptions& options) {
+  std::unique_ptr<CompiledGraph> cg(new CompiledGraph(ctx, std::move(graph)));
+  cg->options_ = options;
+  const RenderGraph& g = cg->graph_;
+  const auto& decls = g.images();
+
+  // Plan against a usage computed from the declaration, then create images with it.
+  auto usageOnly = planGraph(g, [](uint32_t) { return MemoryNeeds{1, 1, ~0u}; }, options.plan);
+  if (!usageOnly) return usageOnly.error();
+  cg->images_.resize(decls.size());
+  for (uint32_t i = 0; i < decls.size(); ++i) {
+    if (decls[i].imported || !usageOnly->lifetimes[i].used()) continue;
+    ImageCreateInfo ci{decls[i].desc.format, g.imageWidth({i}), g.imageHeight({i}), usageOnly->usage[i]};
+    auto img = Image::create(ctx, ci, /*allocate=*/decls[i].output);
+    if (!img) return Error{img.error().code, "image '" + decls[i].name + "': " + img.error().message, img.error().vkResult};
+    cg->images_[i] = std::move(*img);
+  }
+  auto plan = planGraph(g, [&](uint32_t i) {
+    const VkMemoryRequirements r = cg->images_[i].memoryRequirements();
+    return MemoryNeeds{r.size, r.alignment, r.memoryTypeBits};
+  }, options.plan);
+  if (!plan) return plan.error();
+  cg->plan_ = std::move(*plan);
+
+  for (const MemoryBlock& b : cg->plan_.blocks) {
+    VkMemoryRequirements req{b.size, 1, b.memoryTypeBits};
+    auto mem = ctx.allocateMemory(req, 0, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    if (!mem) return Error{mem.error().code, "transient memory of the render graph: " + mem.error().message, mem.error().vkResult};
+    cg->blockMemory_.push_back(mem->memory);
+  }
+  for (uint32_t i = 0; i < decls.size(); ++i) {
+    const Placement& pl = cg->plan_.placements[i];
+    if (pl.block >= 0) AR_TRY(cg->images_[i].bind(cg->blockMemory_[pl.block], pl.offset));
+  }
+
+  if (options.timestamps && ctx.timestampValidBits() > 0 && !cg->plan_.order.empty()) {
+    VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
+    qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
+    qci.queryCount = static_cast<uint32_t>(cg->plan_.order.size() * 2);
+    AR_VK(ctx.vk().vkCreateQueryPool(ctx.device(), &qci, nullptr, &cg->queryPool_));
+  }
+
+  PassResources resources(*cg);
+  for (uint32_t p : cg->plan_.order) {
+    const PassDecl& pass = g.passes()[p];
+    if (pass.setup) {
+      auto r = pass.setup(resources);
+      if (!r) return Error{r.error().code, "pass '" + pass.name + "': " + r.error().message, r.error().vkResult};
+    }
+  }
+  return cg;
+}
+
+CompiledGraph::~CompiledGraph() {
+  images_.clear();
+  for (VkDeviceMemory m : blockMemory_) ctx_->freeMemory(m);
+  if (queryPool_) ctx_->vk().vkDestroyQueryPool(ctx_->device(), queryPool_, nullptr);
+}
+
+void CompiledGraph::emitBarriers(VkCommandBuffer cmd, const std::vector<PlannedBarrier>& barriers) const {
+  if (barriers.empty()) return;
+  std::vector<VkImageMemoryBarrier2> vkb;
+  vkb.reserve(barriers.size());
+  for (const PlannedBarrier& b : barriers) {
+    VkImageMemoryBarrier2 m{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+    m.srcStageMask = b.srcStages;
+    m.srcAccessMask = b.srcAccess;
+    m.dstStageMask = b.dstStages;
+    m.dstAccessMask = b.dstAccess;
+    m.oldLayout = b.oldLayout;
+    m.newLayout = b.newLayout;
+    m.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    m.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    m.image = image(ImageHandle{b.image});
+    const bool depth = isDepthFormat(graph_.images()[b.image].desc.format);
+    m.subresourceRange = {static_cast<VkImageAspectFlags>(depth ? VK_IMAGE_ASPECT_DEPTH_BIT : VK_IMAGE_ASPECT_COLOR_BIT), 0, 1, 0, 1};
+    vkb.push_back(m);
+  }
+  VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+  dep.imageMemoryBarrierCount = static_cast<uint32_t>(vkb.size());
+  dep.pImageMemoryBarriers = vkb.data();
+  ctx_->vk().vkCmdPipelineBarrier2(cmd, &dep);
+}
+
+void CompiledGraph::record(VkCommandBuffer cmd) {
+  const auto& vk = ctx_->vk();
+  if (queryPool_) vk.vkCmdResetQueryPool(cmd, queryPool_, 0, static_cast<uint32_t>(plan_.order.size() * 2));
+  const bool labels = options_.debugLabels && ctx_->debugUtils();
+  PassRecordContext rc(*this, cmd);
+  for (uint32_t slot = 0; slot < plan_.order.size(); ++slot) {
+    const PassDecl& pass = graph_.passes()[plan_.order[slot]];
+    if (labels) {
+      VkDebugUtilsLabelEXT label{VK_STRUCTURE_TYPE_DEBUG_UTILS_LABEL_EXT};
+      label.pLabelName = pass.name.c_str();
+      ctx_->cmdBeginDebugLabel()(cmd, &label);
+    }
+    emitBarriers(cmd, plan_.barriers[slot]);
+    if (queryPool_) vk.vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, queryPool_, slot * 2);
+    if (pass.type == PassType::Raster) {
+      std::vector<VkRenderingAttachmentInfo> colors;
+      VkExtent2D ext{graph_.width(), graph_.height()};
+      for (const AttachmentDecl& a : pass.colorAttachments) {
+        VkRenderingAttachmentInfo ai{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+        ai.imageView = view(a.image);
+        ai.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+        ai.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+        ai.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+        ai.clearValue = a.clear;
+        colors.push_back(ai);
+        ext = extent(a.image);
+      }
+      VkRenderingAttachmentInfo depth{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+      if (pass.hasDepth) {
+        depth.imageView = view(pass.depthAttachment.image);
+        depth.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+        depth.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+        depth.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+        depth.clearValue = pass.depthAttachment.clear;
+        if (pass.colorAttachments.empty()) ext = extent(pass.depthAttachment.image);
+      }
+      VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
+      ri.renderArea = {{0, 0}, ext};
+      ri.layerCount = 1;
+      ri.colorAttachmentCount = static_cast<uint32_t>(colors.size());
+      ri.pColorAttachments = colors.data();
+      ri.pDepthAttachment = pass.hasDepth ? &depth : nullptr;
+      vk.vkCmdBeginRendering(cmd, &ri);
+      // Viewport with negative height would flip; the module keeps Vulkan's convention and
+      // flips in the projection instead, so row 0 is the top of the image.
+      VkViewport vp{0.0f, 0.0f, static_cast<float>(ext.width), static_cast<float>(ext.height), 0.0f, 1.0f};
+      VkRect2D sc{{0, 0}, ext};
+      vk.vkCmdSetViewport(cmd, 0, 1, &vp);
+      vk.vkCmdSetScissor(cmd, 0, 1, &sc);
+      if (pass.record) pass.record(rc);
+      vk.vkCmdEndRendering(cmd);
+    } else if (pass.record) {
+      pass.record(rc);
+    }
+    if (queryPool_) vk.vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, queryPool_, slot * 2 + 1);
+    if (labels) ctx_->cmdEndDebugLabel()(cmd);
+  }
+  emitBarriers(cmd, plan_.finalBarriers);
+  recorded_ = true;
+}
+
+Result<std::vector<PassTiming>> CompiledGraph::timings() const {
+  std::vector<PassTiming> out;
+  if (!queryPool_ || !recorded_) return out;
+  const uint32_t n = static_cast<uint32_t>(plan_.order.size() * 2);
+  std::vector<uint64_t> ticks(n);
+  AR_VK(ctx_->vk().vkGetQueryPoolResults(ctx_->device(), queryPool_, 0, n, n * sizeof(uint64_t), ticks.data(),
+                                         sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+  const double period = ctx_->properties().limits.timestampPeriod;
+  const uint32_t bits = ctx_->timestampValidBits();
+  const uint64_t mask = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
+  for (uint32_t slot = 0; slot < plan_.order.size(); ++slot) {
+    const uint64_t dt = (ticks[slot * 2 + 1] - ticks[slot * 2]) & mask;
+    out.push_back({graph_.passes()[plan_.order[slot]].name, static_cast<double>(dt) * period * 1e-6});
+  }
+  return out;
+}
+
+} // namespace ar

@@ -1,0 +1,98 @@
+#pragma once
+/// @file compiled_graph.hpp
+/// A render graph realized on a device: images created, transient memory placed, passes set
+/// up. Compile once per configuration, then `record` into any number of command buffers.
+/// Recording emits the planned barriers, per-pass debug labels and GPU timestamps; it never
+/// submits or waits, so a host engine records the module into its own frame.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/graph/render_graph.hpp"
+#include "engine/vk/context.hpp"
+#include "engine/vk/resources.hpp"
+
+namespace ar {
+
+class CompiledGraph;
+
+/// What a pass sees of the graph's images.
+class PassResources {
+public:
+  VkImage image(ImageHandle h) const;
+  VkImageView view(ImageHandle h) const;
+  VkFormat format(ImageHandle h) const;
+  VkExtent2D extent(ImageHandle h) const;
+  const VulkanContext& context() const;
+
+protected:
+  friend class CompiledGraph;
+  explicit PassResources(const CompiledGraph& g) : graph_(&g) {}
+  const CompiledGraph* graph_;
+};
+
+/// What a pass gets when it records: its command buffer and the graph's images.
+class PassRecordContext : public PassResources {
+public:
+  VkCommandBuffer cmd() const { return cmd_; }
+  const VolkDeviceTable& vk() const { return context().vk(); }
+
+private:
+  friend class CompiledGraph;
+  PassRecordContext(const CompiledGraph& g, VkCommandBuffer cmd) : PassResources(g), cmd_(cmd) {}
+  VkCommandBuffer cmd_;
+};
+
+struct CompileOptions {
+  PlanOptions plan{};
+  bool timestamps = true;   ///< per-pass GPU timestamps (when the queue family supports them)
+  bool debugLabels = true;  ///< per-pass VK_EXT_debug_utils labels (when available)
+};
+
+/// GPU time of one pass of the last completed recording.
+struct PassTiming {
+  std::string name;
+  double milliseconds = 0.0;
+};
+
+class CompiledGraph {
+public:
+  /// Plans the graph, creates and places its images and runs every live pass's setup.
+  static Result<std::unique_ptr<CompiledGraph>> compile(const VulkanContext& ctx, RenderGraph graph,
+                                                        const CompileOptions& options = {});
+  ~CompiledGraph();
+  CompiledGraph(const CompiledGraph&) = delete;
+  CompiledGraph& operator=(const CompiledGraph&) = delete;
+
+  /// Records every live pass with its barriers into `cmd` (which must be recording).
+  void record(VkCommandBuffer cmd);
+
+  const GraphPlan& plan() const { return plan_; }
+  const RenderGraph& graph() const { return graph_; }
+  const VulkanContext& context() const { return *ctx_; }
+
+  VkImage image(ImageHandle h) const;
+  VkImageView view(ImageHandle h) const;
+  VkFormat format(ImageHandle h) const { return graph_.images()[h.index].desc.format; }
+  VkExtent2D extent(ImageHandle h) const { return {graph_.imageWidth(h), graph_.imageHeight(h)}; }
+  bool isLive(ImageHandle h) const { return h.valid() && plan_.lifetimes[h.index].used(); }
+
+  /// Timings of the last recording, once the GPU has finished it. Empty when disabled.
+  Result<std::vector<PassTiming>> timings() const;
+
+private:
+  CompiledGraph(const VulkanContext& ctx, RenderGraph graph) : ctx_(&ctx), graph_(std::move(graph)) {}
+  void emitBarriers(VkCommandBuffer cmd, const std::vector<PlannedBarrier>& barriers) const;
+
+  const VulkanContext* ctx_;
+  RenderGraph graph_;
+  GraphPlan plan_;
+  CompileOptions options_;
+  std::vector<Image> images_;                // per declared image; empty for imported ones
+  std::vector<VkDeviceMemory> blockMemory_;  // transient blocks
+  VkQueryPool queryPool_ = VK_NULL_HANDLE;
+  bool recorded_ = false;
+};
+
+} // namespace ar

@@ -1,0 +1,183 @@
+#include "engine/vk/pipeline.hpp"
+
+#include <utility>
+
+#include "engine/vk/shader_registry.hpp"
+
+namespace ar {
+
+Result<VkShaderModule> createShaderModule(const VulkanContext& ctx, std::string_view name) {
+  const auto code = findShader(name);
+  if (code.empty()) return makeError(ErrorCode::Internal, "no embedded shader named '" + std::string(name) + "'");
+  VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
+  ci.codeSize = code.size() * sizeof(uint32_t);
+  ci.pCode = code.data();
+  VkShaderModule module = VK_NULL_HANDLE;
+  AR_VK(ctx.vk().vkCreateShaderModule(ctx.device(), &ci, nullptr, &module));
+  return module;
+}
+
+ComputeKernel& ComputeKernel::operator=(ComputeKernel&& o) noexcept {
+  if (this != &o) {
+    reset();
+    ctx_ = std::exchange(o.ctx_, nullptr);
+    bindings_ = std::move(o.bindings_);
+    setLayout_ = std::exchange(o.setLayout_, VK_NULL_HANDLE);
+    layout_ = std::exchange(o.layout_, VK_NULL_HANDLE);
+    pipeline_ = std::exchange(o.pipeline_, VK_NULL_HANDLE);
+    pool_ = std::exchange(o.pool_, VK_NULL_HANDLE);
+    pushBytes_ = o.pushBytes_;
+  }
+  return *this;
+}
+
+void ComputeKernel::reset() {
+  if (!ctx_) return;
+  const auto& vk = ctx_->vk();
+  VkDevice d = ctx_->device();
+  if (pipeline_) vk.vkDestroyPipeline(d, pipeline_, nullptr);
+  if (layout_) vk.vkDestroyPipelineLayout(d, layout_, nullptr);
+  if (setLayout_) vk.vkDestroyDescriptorSetLayout(d, setLayout_, nullptr);
+  if (pool_) vk.vkDestroyDescriptorPool(d, pool_, nullptr);
+  ctx_ = nullptr;
+  pipeline_ = VK_NULL_HANDLE;
+  layout_ = VK_NULL_HANDLE;
+  setLayout_ = VK_NULL_HANDLE;
+  pool_ = VK_NULL_HANDLE;
+}
+
+Result<ComputeKernel> ComputeKernel::create(const VulkanContext& ctx, std::string_view shader,
+                                            std::span<const VkDescriptorType> bindings, uint32_t pushBytes,
+                                            uint32_t maxSets, std::span<const SpecConstant> spec) {
+  if (pushBytes > ctx.properties().limits.maxPushConstantsSize)
+    return makeError(ErrorCode::UnsupportedDevice, "kernel '" + std::string(shader) + "' needs " + std::to_string(pushBytes) +
+                                                       " bytes of push constants");
+  ComputeKernel k;
+  k.ctx_ = &ctx;
+  k.bindings_.assign(bindings.begin(), bindings.end());
+  k.pushBytes_ = pushBytes;
+  const auto& vk = ctx.vk();
+  VkDevice d = ctx.device();
+
+  std::vector<VkDescriptorSetLayoutBinding> lb;
+  std::vector<VkDescriptorPoolSize> sizes;
+  for (uint32_t i = 0; i < bindings.size(); ++i) {
+    lb.push_back({i, bindings[i], 1, VK_SHADER_STAGE_COMPUTE_BIT, nullptr});
+    sizes.push_back({bindings[i], maxSets});
+  }
+  VkDescriptorSetLayoutCreateInfo lci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  lci.bindingCount = static_cast<uint32_t>(lb.size());
+  lci.pBindings = lb.data();
+  AR_VK(vk.vkCreateDescriptorSetLayout(d, &lci, nullptr, &k.setLayout_));
+
+  VkPushConstantRange range{VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes};
+  VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  plci.setLayoutCount = 1;
+  plci.pSetLayouts = &k.setLayout_;
+  plci.pushConstantRangeCount = pushBytes ? 1 : 0;
+  plci.pPushConstantRanges = pushBytes ? &range : nullptr;
+  AR_VK(vk.vkCreatePipelineLayout(d, &plci, nullptr, &k.layout_));
+
+  if (!sizes.empty()) {
+    VkDescriptorPoolCreateInfo pci{VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO};
+    pci.maxSets = maxSets;
+    pci.poolSizeCount = static_cast<uint32_t>(sizes.size());
+    pci.pPoolSizes = sizes.data();
+    AR_VK(vk.vkCreateDescriptorPool(d, &pci, nullptr, &k.pool_));
+  }
+
+  auto module = createShaderModule(ctx, shader);
+  if (!module) return module.error();
+  std::vector<VkSpecializationMapEntry> entries;
+  std::vector<uint32_t> values;
+  for (uint32_t i = 0; i < spec.size(); ++i) {
+    entries.push_back({spec[i].id, i * 4u, 4});
+    values.push_back(spec[i].value);
+  }
+  VkSpecializationInfo si{static_cast<uint32_t>(entries.size()), entries.data(), values.size() * 4, values.data()};
+  VkComputePipelineCreateInfo cpci{VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO};
+  cpci.stage = {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO};
+  cpci.stage.stage = VK_SHADER_STAGE_COMPUTE_BIT;
+  cpci.stage.module = *module;
+  cpci.stage.pName = "main";
+  cpci.stage.pSpecializationInfo = spec.empty() ? nullptr : &si;
+  cpci.layout = k.layout_;
+  const VkResult r = vk.vkCreateComputePipelines(d, VK_NULL_HANDLE, 1, &cpci, nullptr, &k.pipeline_);
+  vk.vkDestroyShaderModule(d, *module, nullptr);
+  AR_VK(r);
+  return k;
+}
+
+Result<VkDescriptorSet> ComputeKernel::allocateSet() {
+  VkDescriptorSetAllocateInfo ai{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO};
+  ai.descriptorPool = pool_;
+  ai.descriptorSetCount = 1;
+  ai.pSetLayouts = &setLayout_;
+  VkDescriptorSet set = VK_NULL_HANDLE;
+  AR_VK(ctx_->vk().vkAllocateDescriptorSets(ctx_->device(), &ai, &set));
+  return set;
+}
+
+void ComputeKernel::writeImage(VkDescriptorSet set, uint32_t binding, VkImageView view, VkSampler sampler) const {
+  const VkDescriptorType type = bindings_.at(binding);
+  VkDescriptorImageInfo ii{sampler, view,
+                           type == VK_DESCRIPTOR_TYPE_STORAGE_IMAGE ? VK_IMAGE_LAYOUT_GENERAL
+                                                                    : VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL};
+  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  w.dstSet = set;
+  w.dstBinding = binding;
+  w.descriptorCount = 1;
+  w.descriptorType = type;
+  w.pImageInfo = &ii;
+  ctx_->vk().vkUpdateDescriptorSets(ctx_->device(), 1, &w, 0, nullptr);
+}
+
+void ComputeKernel::writeBuffer(VkDescriptorSet set, uint32_t binding, VkBuffer buffer, VkDeviceSize offset,
+                                VkDeviceSize range) const {
+  VkDescriptorBufferInfo bi{buffer, offset, range};
+  VkWriteDescriptorSet w{VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET};
+  w.dstSet = set;
+  w.dstBinding = binding;
+  w.descriptorCount = 1;
+  w.descriptorType = bindings_.at(binding);
+  w.pBufferInfo = &bi;
+  ctx_->vk().vkUpdateDescriptorSets(ctx_->device(), 1, &w, 0, nullptr);
+}
+
+void ComputeKernel::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t pushBytes,
+                             uint32_t gx, uint32_t gy, uint32_t gz) const {
+  const auto& vk = ctx_->vk();
+  vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
+  if (set) vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set, 0, nullptr);
+  if (push && pushBytes) vk.vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes, push);
+  vk.vkCmdDispatch(cmd, gx, gy, gz);
+}
+
+Sampler& Sampler::operator=(Sampler&& o) noexcept {
+  if (this != &o) {
+    reset();
+    ctx_ = std::exchange(o.ctx_, nullptr);
+    sampler_ = std::exchange(o.sampler_, VK_NULL_HANDLE);
+  }
+  return *this;
+}
+
+void Sampler::reset() {
+  if (ctx_ && sampler_) ctx_->vk().vkDestroySampler(ctx_->device(), sampler_, nullptr);
+  ctx_ = nullptr;
+  sampler_ = VK_NULL_HANDLE;
+}
+
+Result<Sampler> Sampler::create(const VulkanContext& ctx, bool linear) {
+  Sampler s;
+  s.ctx_ = &ctx;
+  VkSamplerCreateInfo ci{VK_STRUCTURE_TYPE_SAMPLER_CREATE_INFO};
+  ci.magFilter = ci.minFilter = linear ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
+  ci.mipmapMode = VK_SAMPLER_MIPMAP_MODE_NEAREST;
+  ci.addressModeU = ci.addressModeV = ci.addressModeW = VK_SAMPLER_ADDRESS_MODE_CLAMP_TO_EDGE;
+  ci.maxLod = 0.0f;
+  AR_VK(ctx.vk().vkCreateSampler(ctx.device(), &ci, nullptr, &s.sampler_));
+  return s;
+}
+
+} // namespace ar

@@ -1,0 +1,87 @@
+#pragma once
+/// @file pipeline.hpp
+/// Compute kernels: an embedded SPIR-V module, its descriptor-set layout (one set, bindings
+/// numbered in the order given), push constants and a small descriptor pool, as one
+/// move-only object. Passes create their kernels in their graph setup and record with them.
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "engine/vk/context.hpp"
+
+namespace ar {
+
+/// Loads an embedded kernel (glsl/NAME) into a VkShaderModule.
+Result<VkShaderModule> createShaderModule(const VulkanContext& ctx, std::string_view name);
+
+/// A specialization constant (uint32/int32/float bit pattern).
+struct SpecConstant {
+  uint32_t id;
+  uint32_t value;
+};
+
+class ComputeKernel {
+public:
+  ComputeKernel() = default;
+  ComputeKernel(ComputeKernel&& o) noexcept { *this = std::move(o); }
+  ComputeKernel& operator=(ComputeKernel&& o) noexcept;
+  ComputeKernel(const ComputeKernel&) = delete;
+  ComputeKernel& operator=(const ComputeKernel&) = delete;
+  ~ComputeKernel() { reset(); }
+
+  /// `bindings[i]` is the descriptor type of binding i of set 0; `maxSets` descriptor sets
+  /// can be allocated from the kernel's pool.
+  static Result<ComputeKernel> create(const VulkanContext& ctx, std::string_view shader,
+                                      std::span<const VkDescriptorType> bindings, uint32_t pushConstantBytes,
+                                      uint32_t maxSets = 4, std::span<const SpecConstant> spec = {});
+
+  /// Allocates a descriptor set of this kernel's layout.
+  Result<VkDescriptorSet> allocateSet();
+  /// Writes an image binding (storage image in GENERAL, or sampled with `sampler`).
+  void writeImage(VkDescriptorSet set, uint32_t binding, VkImageView view, VkSampler sampler = VK_NULL_HANDLE) const;
+  /// Writes a buffer binding.
+  void writeBuffer(VkDescriptorSet set, uint32_t binding, VkBuffer buffer, VkDeviceSize offset = 0,
+                   VkDeviceSize range = VK_WHOLE_SIZE) const;
+
+  /// Binds pipeline and set, pushes constants, dispatches ceil(w/gx) x ceil(h/gy) groups.
+  void dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t pushBytes, uint32_t groupsX,
+                uint32_t groupsY, uint32_t groupsZ = 1) const;
+
+  VkPipeline pipeline() const { return pipeline_; }
+  VkPipelineLayout layout() const { return layout_; }
+  void reset();
+
+private:
+  const VulkanContext* ctx_ = nullptr;
+  std::vector<VkDescriptorType> bindings_;
+  VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
+  VkPipelineLayout layout_ = VK_NULL_HANDLE;
+  VkPipeline pipeline_ = VK_NULL_HANDLE;
+  VkDescriptorPool pool_ = VK_NULL_HANDLE;
+  uint32_t pushBytes_ = 0;
+};
+
+/// A sampler, move-only.
+class Sampler {
+public:
+  Sampler() = default;
+  Sampler(Sampler&& o) noexcept { *this = std::move(o); }
+  Sampler& operator=(Sampler&& o) noexcept;
+  ~Sampler() { reset(); }
+  /// Bilinear (or nearest) with clamp-to-edge addressing, no mips.
+  static Result<Sampler> create(const VulkanContext& ctx, bool linear);
+  VkSampler handle() const { return sampler_; }
+  void reset();
+
+private:
+  const VulkanContext* ctx_ = nullptr;
+  VkSampler sampler_ = VK_NULL_HANDLE;
+};
+
+/// Number of groups of size `group` needed to cover `n` items.
+inline uint32_t groupCount(uint32_t n, uint32_t group) { return (n + group - 1) / group; }
+
+} // namespace ar

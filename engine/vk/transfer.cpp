@@ -1,0 +1,143 @@
+#include "engine/vk/transfer.hpp"
+
+#include <cstring>
+
+namespace ar {
+namespace {
+
+VkImageMemoryBarrier2 imageBarrier(VkImage image, VkPipelineStageFlags2 srcStages, VkAccessFlags2 srcAccess,
+                                   VkImageLayout oldLayout, VkPipelineStageFlags2 dstStages, VkAccessFlags2 dstAccess,
+                                   VkImageLayout newLayout) {
+  VkImageMemoryBarrier2 b{VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2};
+  b.srcStageMask = srcStages;
+  b.srcAccessMask = srcAccess;
+  b.dstStageMask = dstStages;
+  b.dstAccessMask = dstAccess;
+  b.oldLayout = oldLayout;
+  b.newLayout = newLayout;
+  b.srcQueueFamilyIndex = b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+  b.image = image;
+  b.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  return b;
+}
+
+void barrier(const VulkanContext& ctx, VkCommandBuffer cmd, const VkImageMemoryBarrier2& b) {
+  VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+  dep.imageMemoryBarrierCount = 1;
+  dep.pImageMemoryBarriers = &b;
+  ctx.vk().vkCmdPipelineBarrier2(cmd, &dep);
+}
+
+Result<size_t> imageBytes(VkFormat format, uint32_t w, uint32_t h) {
+  const uint32_t texel = formatTexelSize(format);
+  if (!texel) return makeError(ErrorCode::InvalidArgument, "transfer of an unsupported format " + std::to_string(format));
+  return static_cast<size_t>(w) * h * texel;
+}
+
+} // namespace
+
+Result<void> uploadImage(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t w, uint32_t h,
+                         const void* data, size_t bytes, const ExternalState& fin) {
+  auto need = imageBytes(format, w, h);
+  if (!need) return need.error();
+  if (bytes != *need) return makeError(ErrorCode::InvalidArgument, "upload of " + std::to_string(bytes) + " bytes into an image of " +
+                                                                       std::to_string(*need));
+  auto staging = Buffer::create(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUsage::Upload);
+  if (!staging) return staging.error();
+  std::memcpy(staging->mapped(), data, bytes);
+  staging->flush();
+  return ctx.submitAndWait([&](VkCommandBuffer cmd) {
+    barrier(ctx, cmd, imageBarrier(image, VK_PIPELINE_STAGE_2_NONE, 0, VK_IMAGE_LAYOUT_UNDEFINED, VK_PIPELINE_STAGE_2_COPY_BIT,
+                                   VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL));
+    VkBufferImageCopy copy{};
+    copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    copy.imageExtent = {w, h, 1};
+    ctx.vk().vkCmdCopyBufferToImage(cmd, staging->handle(), image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &copy);
+    const VkImageLayout finalLayout = fin.layout == VK_IMAGE_LAYOUT_UNDEFINED ? VK_IMAGE_LAYOUT_GENERAL : fin.layout;
+    barrier(ctx, cmd, imageBarrier(image, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, fin.stages ? fin.stages : VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT,
+                                   fin.access ? fin.access : VK_ACCESS_2_MEMORY_READ_BIT, finalLayout));
+  });
+}
+
+Result<std::vector<uint8_t>> readbackImage(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t w,
+                                           uint32_t h, const ExternalState& state) {
+  auto need = imageBytes(format, w, h);
+  if (!need) return need.error();
+  auto staging = Buffer::create(ctx, *need, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::Readback);
+  if (!staging) return staging.error();
+  auto r = ctx.submitAndWait([&](VkCommandBuffer cmd) {
+    barrier(ctx, cmd, imageBarrier(image, state.stages ? state.stages : VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT,
+                                   state.access ? state.access : VK_ACCESS_2_MEMORY_WRITE_BIT, state.layout,
+                                   VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
+                                   VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL));
+    VkBufferImageCopy copy{};
+    copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+    copy.imageExtent = {w, h, 1};
+    ctx.vk().vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, staging->handle(), 1, &copy);
+    VkBufferMemoryBarrier2 hb{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER_2};
+    hb.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+    hb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    hb.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
+    hb.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
+    hb.srcQueueFamilyIndex = hb.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    hb.buffer = staging->handle();
+    hb.size = VK_WHOLE_SIZE;
+    const VkImageMemoryBarrier2 back = imageBarrier(image, VK_PIPELINE_STAGE_2_COPY_BIT, 0, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                                                    VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, 0, state.layout);
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.bufferMemoryBarrierCount = 1;
+    dep.pBufferMemoryBarriers = &hb;
+    dep.imageMemoryBarrierCount = 1;
+    dep.pImageMemoryBarriers = &back;
+    ctx.vk().vkCmdPipelineBarrier2(cmd, &dep);
+  });
+  if (!r) return r.error();
+  staging->invalidate();
+  std::vector<uint8_t> out(*need);
+  std::memcpy(out.data(), staging->mapped(), *need);
+  return out;
+}
+
+Result<std::vector<float>> readbackImageFloat(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t w,
+                                              uint32_t h, const ExternalState& state) {
+  if (format != VK_FORMAT_R32_SFLOAT && format != VK_FORMAT_R32G32_SFLOAT && format != VK_FORMAT_R32G32B32A32_SFLOAT &&
+      format != VK_FORMAT_D32_SFLOAT)
+    return makeError(ErrorCode::InvalidArgument, "readbackImageFloat needs a 32-bit float format");
+  auto bytes = readbackImage(ctx, image, format, w, h, state);
+  if (!bytes) return bytes.error();
+  std::vector<float> out(bytes->size() / sizeof(float));
+  std::memcpy(out.data(), bytes->data(), bytes->size());
+  return out;
+}
+
+Result<Buffer> createBufferWithData(const VulkanContext& ctx, const void* data, size_t bytes, VkBufferUsageFlags usage) {
+  auto buf = Buffer::create(ctx, bytes, usage | VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::DeviceLocal);
+  if (!buf) return buf.error();
+  if (buf->mapped()) {
+    std::memcpy(buf->mapped(), data, bytes);
+    buf->flush();
+    return buf;
+  }
+  auto staging = Buffer::create(ctx, bytes, VK_BUFFER_USAGE_TRANSFER_SRC_BIT, MemoryUsage::Upload);
+  if (!staging) return staging.error();
+  std::memcpy(staging->mapped(), data, bytes);
+  staging->flush();
+  auto r = ctx.submitAndWait([&](VkCommandBuffer cmd) {
+    VkBufferCopy c{0, 0, bytes};
+    ctx.vk().vkCmdCopyBuffer(cmd, staging->handle(), buf->handle(), 1, &c);
+    VkMemoryBarrier2 mb{VK_STRUCTURE_TYPE_MEMORY_BARRIER_2};
+    mb.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
+    mb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+    mb.dstStageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
+    mb.dstAccessMask = VK_ACCESS_2_MEMORY_READ_BIT;
+    VkDependencyInfo dep{VK_STRUCTURE_TYPE_DEPENDENCY_INFO};
+    dep.memoryBarrierCount = 1;
+    dep.pMemoryBarriers = &mb;
+    ctx.vk().vkCmdPipelineBarrier2(cmd, &dep);
+  });
+  if (!r) return r.error();
+  return buf;
+}
+
+} // namespace ar

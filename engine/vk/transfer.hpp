@@ -1,0 +1,32 @@
+#pragma once
+/// @file transfer.hpp
+/// Upload and readback helpers for tools and tests. They submit and wait on the context's
+/// queue (standalone runner), so they are never used inside a render graph recording.
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/graph/access.hpp"
+#include "engine/vk/resources.hpp"
+
+namespace ar {
+
+/// Copies tightly packed texels into the whole of a 2-D colour image whose contents may be
+/// discarded, and leaves it in `finalState`.
+Result<void> uploadImage(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t width, uint32_t height,
+                         const void* data, size_t bytes, const ExternalState& finalState);
+
+/// Reads the whole of a 2-D colour image that is in `state` (its layout and the stages and
+/// accesses that wrote it last) and leaves it in the same layout.
+Result<std::vector<uint8_t>> readbackImage(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t width,
+                                           uint32_t height, const ExternalState& state);
+
+/// readbackImage for 32-bit float formats, as floats (channels interleaved).
+Result<std::vector<float>> readbackImageFloat(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t width,
+                                              uint32_t height, const ExternalState& state);
+
+/// A device buffer filled with `bytes` of `data` (through a staging copy when the memory is
+/// not host-visible).
+Result<Buffer> createBufferWithData(const VulkanContext& ctx, const void* data, size_t bytes, VkBufferUsageFlags usage);
+
+} // namespace ar
