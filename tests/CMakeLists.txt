@@ -6,7 +6,11 @@ include(GoogleTest)
 file(GLOB AR_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
-add_executable(ar_tests ${AR_TEST_SOURCES})
+include(${CMAKE_SOURCE_DIR}/cmake/EmbedShaders.cmake)
+ar_embed_shaders(test_shader_sources test_shader_include ${CMAKE_CURRENT_SOURCE_DIR}/glsl kTestShaders)
+add_executable(ar_tests ${AR_TEST_SOURCES} ${test_shader_sources})
+add_dependencies(ar_tests kTestShaders_spirv)
+target_include_directories(ar_tests PRIVATE ${test_shader_include})
 target_link_libraries(ar_tests PRIVATE apparent_relief GTest::gtest OpenMeshCore OpenMeshTools OpenEXR::OpenEXR PNG::PNG TinyGLTF::TinyGLTF)
 target_compile_options(ar_tests PRIVATE ${AR_WARNINGS})
 target_compile_definitions(ar_tests PRIVATE

@@ -7,7 +7,10 @@
 namespace ar {
 
 Result<VkShaderModule> createShaderModule(const VulkanContext& ctx, std::string_view name) {
-  const auto code = findShader(name);
+  return createShaderModule(ctx, findShader(name), name);
+}
+
+Result<VkShaderModule> createShaderModule(const VulkanContext& ctx, std::span<const uint32_t> code, std::string_view name) {
   if (code.empty()) return makeError(ErrorCode::Internal, "no embedded shader named '" + std::string(name) + "'");
   VkShaderModuleCreateInfo ci{VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO};
   ci.codeSize = code.size() * sizeof(uint32_t);
@@ -49,6 +52,12 @@ void ComputeKernel::reset() {
 Result<ComputeKernel> ComputeKernel::create(const VulkanContext& ctx, std::string_view shader,
                                             std::span<const VkDescriptorType> bindings, uint32_t pushBytes,
                                             uint32_t maxSets, std::span<const SpecConstant> spec) {
+  return createFromCode(ctx, findShader(shader), shader, bindings, pushBytes, maxSets, spec);
+}
+
+Result<ComputeKernel> ComputeKernel::createFromCode(const VulkanContext& ctx, std::span<const uint32_t> code,
+                                                    std::string_view shader, std::span<const VkDescriptorType> bindings,
+                                                    uint32_t pushBytes, uint32_t maxSets, std::span<const SpecConstant> spec) {
   if (pushBytes > ctx.properties().limits.maxPushConstantsSize)
     return makeError(ErrorCode::UnsupportedDevice, "kernel '" + std::string(shader) + "' needs " + std::to_string(pushBytes) +
                                                        " bytes of push constants");
@@ -86,7 +95,7 @@ Result<ComputeKernel> ComputeKernel::create(const VulkanContext& ctx, std::strin
     AR_VK(vk.vkCreateDescriptorPool(d, &pci, nullptr, &k.pool_));
   }
 
-  auto module = createShaderModule(ctx, shader);
+  auto module = createShaderModule(ctx, code, shader);
   if (!module) return module.error();
   std::vector<VkSpecializationMapEntry> entries;
   std::vector<uint32_t> values;
@@ -151,6 +160,118 @@ void ComputeKernel::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const voi
   if (set) vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set, 0, nullptr);
   if (push && pushBytes) vk.vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes, push);
   vk.vkCmdDispatch(cmd, gx, gy, gz);
+}
+
+GraphicsPipeline& GraphicsPipeline::operator=(GraphicsPipeline&& o) noexcept {
+  if (this != &o) {
+    reset();
+    ctx_ = std::exchange(o.ctx_, nullptr);
+    pipeline_ = std::exchange(o.pipeline_, VK_NULL_HANDLE);
+    layout_ = std::exchange(o.layout_, VK_NULL_HANDLE);
+    setLayout_ = std::exchange(o.setLayout_, VK_NULL_HANDLE);
+  }
+  return *this;
+}
+
+void GraphicsPipeline::reset() {
+  if (!ctx_) return;
+  const auto& vk = ctx_->vk();
+  if (pipeline_) vk.vkDestroyPipeline(ctx_->device(), pipeline_, nullptr);
+  if (layout_) vk.vkDestroyPipelineLayout(ctx_->device(), layout_, nullptr);
+  if (setLayout_) vk.vkDestroyDescriptorSetLayout(ctx_->device(), setLayout_, nullptr);
+  ctx_ = nullptr;
+  pipeline_ = VK_NULL_HANDLE;
+  layout_ = VK_NULL_HANDLE;
+  setLayout_ = VK_NULL_HANDLE;
+}
+
+Result<GraphicsPipeline> GraphicsPipeline::create(const VulkanContext& ctx, const GraphicsPipelineInfo& info) {
+  GraphicsPipeline gp;
+  gp.ctx_ = &ctx;
+  const auto& vk = ctx.vk();
+  VkDevice d = ctx.device();
+  std::vector<VkDescriptorSetLayoutBinding> lb;
+  for (uint32_t i = 0; i < info.fragmentBindings.size(); ++i)
+    lb.push_back({i, info.fragmentBindings[i], 1, VK_SHADER_STAGE_FRAGMENT_BIT, nullptr});
+  VkDescriptorSetLayoutCreateInfo lci{VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO};
+  lci.bindingCount = static_cast<uint32_t>(lb.size());
+  lci.pBindings = lb.data();
+  AR_VK(vk.vkCreateDescriptorSetLayout(d, &lci, nullptr, &gp.setLayout_));
+  VkPushConstantRange range{VK_SHADER_STAGE_VERTEX_BIT | VK_SHADER_STAGE_FRAGMENT_BIT, 0, info.pushConstantBytes};
+  VkPipelineLayoutCreateInfo plci{VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO};
+  plci.setLayoutCount = 1;
+  plci.pSetLayouts = &gp.setLayout_;
+  plci.pushConstantRangeCount = info.pushConstantBytes ? 1 : 0;
+  plci.pPushConstantRanges = info.pushConstantBytes ? &range : nullptr;
+  AR_VK(vk.vkCreatePipelineLayout(d, &plci, nullptr, &gp.layout_));
+
+  auto vs = createShaderModule(ctx, info.vertexCode, info.label);
+  if (!vs) return vs.error();
+  auto fs = createShaderModule(ctx, info.fragmentCode, info.label);
+  if (!fs) {
+    vk.vkDestroyShaderModule(d, *vs, nullptr);
+    return fs.error();
+  }
+  VkPipelineShaderStageCreateInfo stages[2] = {{VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO},
+                                               {VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO}};
+  stages[0].stage = VK_SHADER_STAGE_VERTEX_BIT;
+  stages[0].module = *vs;
+  stages[0].pName = "main";
+  stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
+  stages[1].module = *fs;
+  stages[1].pName = "main";
+  VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
+  vi.vertexBindingDescriptionCount = static_cast<uint32_t>(info.vertexBindings.size());
+  vi.pVertexBindingDescriptions = info.vertexBindings.data();
+  vi.vertexAttributeDescriptionCount = static_cast<uint32_t>(info.vertexAttributes.size());
+  vi.pVertexAttributeDescriptions = info.vertexAttributes.data();
+  VkPipelineInputAssemblyStateCreateInfo ia{VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO};
+  ia.topology = VK_PRIMITIVE_TOPOLOGY_TRIANGLE_LIST;
+  VkPipelineViewportStateCreateInfo vp{VK_STRUCTURE_TYPE_PIPELINE_VIEWPORT_STATE_CREATE_INFO};
+  vp.viewportCount = 1;
+  vp.scissorCount = 1;
+  VkPipelineRasterizationStateCreateInfo rs{VK_STRUCTURE_TYPE_PIPELINE_RASTERIZATION_STATE_CREATE_INFO};
+  rs.polygonMode = VK_POLYGON_MODE_FILL;
+  rs.cullMode = info.cullMode;
+  rs.frontFace = info.frontFace;
+  rs.lineWidth = 1.0f;
+  VkPipelineMultisampleStateCreateInfo ms{VK_STRUCTURE_TYPE_PIPELINE_MULTISAMPLE_STATE_CREATE_INFO};
+  ms.rasterizationSamples = VK_SAMPLE_COUNT_1_BIT;
+  VkPipelineDepthStencilStateCreateInfo ds{VK_STRUCTURE_TYPE_PIPELINE_DEPTH_STENCIL_STATE_CREATE_INFO};
+  ds.depthTestEnable = info.depthFormat != VK_FORMAT_UNDEFINED;
+  ds.depthWriteEnable = info.depthFormat != VK_FORMAT_UNDEFINED;
+  ds.depthCompareOp = info.depthCompare;
+  std::vector<VkPipelineColorBlendAttachmentState> blend(info.colorFormats.size());
+  for (auto& b : blend) b.colorWriteMask = 0xF;
+  VkPipelineColorBlendStateCreateInfo cb{VK_STRUCTURE_TYPE_PIPELINE_COLOR_BLEND_STATE_CREATE_INFO};
+  cb.attachmentCount = static_cast<uint32_t>(blend.size());
+  cb.pAttachments = blend.data();
+  const VkDynamicState dyn[] = {VK_DYNAMIC_STATE_VIEWPORT, VK_DYNAMIC_STATE_SCISSOR};
+  VkPipelineDynamicStateCreateInfo dy{VK_STRUCTURE_TYPE_PIPELINE_DYNAMIC_STATE_CREATE_INFO};
+  dy.dynamicStateCount = 2;
+  dy.pDynamicStates = dyn;
+  VkPipelineRenderingCreateInfo rci{VK_STRUCTURE_TYPE_PIPELINE_RENDERING_CREATE_INFO};
+  rci.colorAttachmentCount = static_cast<uint32_t>(info.colorFormats.size());
+  rci.pColorAttachmentFormats = info.colorFormats.data();
+  rci.depthAttachmentFormat = info.depthFormat;
+  VkGraphicsPipelineCreateInfo gci{VK_STRUCTURE_TYPE_GRAPHICS_PIPELINE_CREATE_INFO};
+  gci.pNext = &rci;
+  gci.stageCount = 2;
+  gci.pStages = stages;
+  gci.pVertexInputState = &vi;
+  gci.pInputAssemblyState = &ia;
+  gci.pViewportState = &vp;
+  gci.pRasterizationState = &rs;
+  gci.pMultisampleState = &ms;
+  gci.pDepthStencilState = &ds;
+  gci.pColorBlendState = &cb;
+  gci.pDynamicState = &dy;
+  gci.layout = gp.layout_;
+  const VkResult r = vk.vkCreateGraphicsPipelines(d, VK_NULL_HANDLE, 1, &gci, nullptr, &gp.pipeline_);
+  vk.vkDestroyShaderModule(d, *vs, nullptr);
+  vk.vkDestroyShaderModule(d, *fs, nullptr);
+  AR_VK(r);
+  return gp;
 }
 
 Sampler& Sampler::operator=(Sampler&& o) noexcept {

@@ -16,6 +16,8 @@ namespace ar {
 
 /// Loads an embedded kernel (glsl/NAME) into a VkShaderModule.
 Result<VkShaderModule> createShaderModule(const VulkanContext& ctx, std::string_view name);
+/// Creates a VkShaderModule from SPIR-V words.
+Result<VkShaderModule> createShaderModule(const VulkanContext& ctx, std::span<const uint32_t> code, std::string_view label);
 
 /// A specialization constant (uint32/int32/float bit pattern).
 struct SpecConstant {
@@ -37,6 +39,11 @@ public:
   static Result<ComputeKernel> create(const VulkanContext& ctx, std::string_view shader,
                                       std::span<const VkDescriptorType> bindings, uint32_t pushConstantBytes,
                                       uint32_t maxSets = 4, std::span<const SpecConstant> spec = {});
+
+  /// Same, from SPIR-V words given directly (`label` names it in errors).
+  static Result<ComputeKernel> createFromCode(const VulkanContext& ctx, std::span<const uint32_t> code, std::string_view label,
+                                              std::span<const VkDescriptorType> bindings, uint32_t pushConstantBytes,
+                                              uint32_t maxSets = 4, std::span<const SpecConstant> spec = {});
 
   /// Allocates a descriptor set of this kernel's layout.
   Result<VkDescriptorSet> allocateSet();
@@ -62,6 +69,44 @@ private:
   VkPipeline pipeline_ = VK_NULL_HANDLE;
   VkDescriptorPool pool_ = VK_NULL_HANDLE;
   uint32_t pushBytes_ = 0;
+};
+
+/// Description of a raster pipeline for dynamic rendering (viewport and scissor dynamic).
+struct GraphicsPipelineInfo {
+  std::span<const uint32_t> vertexCode;
+  std::span<const uint32_t> fragmentCode;
+  std::string_view label;
+  std::span<const VkVertexInputBindingDescription> vertexBindings;
+  std::span<const VkVertexInputAttributeDescription> vertexAttributes;
+  std::span<const VkFormat> colorFormats;
+  VkFormat depthFormat = VK_FORMAT_UNDEFINED;
+  VkCullModeFlags cullMode = VK_CULL_MODE_NONE;
+  VkFrontFace frontFace = VK_FRONT_FACE_COUNTER_CLOCKWISE;
+  VkCompareOp depthCompare = VK_COMPARE_OP_LESS;
+  uint32_t pushConstantBytes = 0;  ///< visible to vertex and fragment stages
+  std::span<const VkDescriptorType> fragmentBindings;  ///< set 0, fragment stage
+};
+
+/// A raster pipeline with its layout, move-only.
+class GraphicsPipeline {
+public:
+  GraphicsPipeline() = default;
+  GraphicsPipeline(GraphicsPipeline&& o) noexcept { *this = std::move(o); }
+  GraphicsPipeline& operator=(GraphicsPipeline&& o) noexcept;
+  GraphicsPipeline(const GraphicsPipeline&) = delete;
+  GraphicsPipeline& operator=(const GraphicsPipeline&) = delete;
+  ~GraphicsPipeline() { reset(); }
+  static Result<GraphicsPipeline> create(const VulkanContext& ctx, const GraphicsPipelineInfo& info);
+  VkPipeline pipeline() const { return pipeline_; }
+  VkPipelineLayout layout() const { return layout_; }
+  VkDescriptorSetLayout setLayout() const { return setLayout_; }
+  void reset();
+
+private:
+  const VulkanContext* ctx_ = nullptr;
+  VkPipeline pipeline_ = VK_NULL_HANDLE;
+  VkPipelineLayout layout_ = VK_NULL_HANDLE;
+  VkDescriptorSetLayout setLayout_ = VK_NULL_HANDLE;
 };
 
 /// A sampler, move-only.
