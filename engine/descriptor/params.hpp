@@ -1,0 +1,133 @@
+#pragma once
+/// @file params.hpp
+/// Every parameter of the Apparent Relief descriptor (SPEC.md sections 3-8), its default and
+/// its allowed range, plus the small numeric helpers that the GPU passes and the CPU
+/// reference share: the scaling constant K, the Gaussian kernels of SPEC section 4 and the
+/// geometric LOD scales of section 8.
+///
+/// Defaults are SPEC's. Where SPEC gives none, this file decides and says so with (choice).
+
+#include <string>
+#include <vector>
+
+#include "engine/core/result.hpp"
+
+namespace ar {
+
+/// How the scaling constant α of SPEC section 3 is obtained.
+enum class AlphaMode : int {
+  Auto = 0,   ///< 90th percentile of max(|k1|,|k2|) over the mesh's vertices (SPEC default);
+              ///< the mesh stage resolves it once per mesh and writes it into `alpha`
+  Fixed = 1,  ///< `alpha` as given
+};
+
+/// Where the per-pixel target scale σ(p) of SPEC section 8 comes from.
+enum class LodMode : int {
+  Off = 0,      ///< no LOD blend: one pipeline at `sigma` (the default)
+  Uniform = 1,  ///< blend of the M scales at σ(p) = `sigma` everywhere
+  Depth = 2,    ///< σ_near at z_near to σ_far at z_far, smoothstep in between
+  Focus = 3,    ///< σ_min at the focus point, σ_max at distance ≥ focusRadius
+  Map = 4,      ///< a user image of σ values, supplied to the pass (not a file here)
+};
+
+/// Lower-case name of a LOD mode ("off", "uniform", "depth", "focus", "map"), as written
+/// into the EXR attribute `ar.lod` and accepted on command lines.
+const char* lodModeName(LodMode mode);
+
+/// Inverse of lodModeName; InvalidArgument naming the accepted values otherwise.
+Result<LodMode> parseLodMode(const std::string& name);
+
+/// The parameters of the descriptor. Plain data: copy freely, check with validate().
+/// Units: σ values and focus coordinates in pixels; α in the mesh's curvature units
+/// (1/length); depths in mesh units (linear depth, SPEC section 2).
+struct DescriptorParams {
+  // --- Scales (SPEC sections 4-6) ---------------------------------------------------------
+  /// Gaussian scale σ of the single-scale pipeline, and σ(p) of `LodMode::Uniform`.
+  /// Range [0.5, 64]. Default 2 px **(choice)**: SPEC gives none; 2 px (kernel radius 6)
+  /// keeps the paper's fine detail while suppressing per-pixel interpolation noise.
+  float sigma = 2.0f;
+
+  // --- Convexity (SPEC sections 3 and 5) -------------------------------------------------
+  /// Whether `alpha` is resolved from the mesh (SPEC default `auto`) or fixed by the user.
+  AlphaMode alphaMode = AlphaMode::Auto;
+  /// Curvature scaling α > 0, finite. With `AlphaMode::Auto` this holds the resolved value
+  /// (1 until the mesh stage has resolved it **(choice)**, so the struct is always valid).
+  float alpha = 1.0f;
+  /// Number of bits B of the scaling constant K = atanh((2^B − 2)/(2^B − 1)). Range [2, 24]
+  /// **(choice)**: B = 1 gives K = 0, and beyond 24 bits a float cannot tell 1 − 2^−B from 1.
+  int bits = 8;
+
+  // --- Curvedness (SPEC section 6) -------------------------------------------------------
+  /// Scale-normalization exponent: λ_n = σ^(2γ)·λ. Range [0, 2] **(choice)**; 1 is
+  /// Lindeberg's γ-normalization, 0 switches normalization off.
+  float gamma = 1.0f;
+  /// Scaling of λ_n to the unit range: L0 = S_αL(λ_n). Range (0, 1e6], finite **(choice)**.
+  float alphaL = 0.1f;
+  /// Emphasis E_β on L0 (0 = identity). Range [−10, 10] **(choice)**: exp(±10) already
+  /// saturates L to 0 or 1 at 8-bit precision.
+  float beta = 0.0f;
+
+  // --- Combination (SPEC section 7) ------------------------------------------------------
+  /// Width ε of the smooth transition near κ = 0. Range (0, 1].
+  float epsilon = 0.05f;
+
+  // --- Multi-scale LOD blend (SPEC section 8) --------------------------------------------
+  /// Source of the per-pixel target scale σ(p). Default Off **(choice)**.
+  LodMode lod = LodMode::Off;
+  /// Number M of scales σ_j. Range [2, 8] **(choice)**: two is the least that can blend,
+  /// and eight geometric steps over the widest σ range (0.5..64) are already < 2× apart.
+  int scales = 4;
+  /// Smallest and largest scale σ_0, σ_{M−1}; both in [0.5, 64], sigmaMin < sigmaMax.
+  float sigmaMin = 1.0f;
+  float sigmaMax = 8.0f;
+  /// `LodMode::Depth`: linear depths z_near < z_far (finite, z_near ≥ 0) and the scales
+  /// at them (both in [0.5, 64]). Defaults **(choice)**: fine detail close to the camera,
+  /// coarse far away: σ_near = 1 at depth 1, σ_far = 8 at depth 10.
+  float depthNear = 1.0f;
+  float depthFar = 10.0f;
+  float sigmaNear = 1.0f;
+  float sigmaFar = 8.0f;
+  /// `LodMode::Focus`: focus point f in pixel coordinates (x = column, y = row, the pixel
+  /// (x, y) itself, not its centre) and radius r > 0 (finite) at which σ reaches sigmaMax.
+  /// Defaults **(choice)**: the point (0, 0) and r = 256 px; hosts set the point per frame.
+  float focusX = 0.0f;
+  float focusY = 0.0f;
+  float focusRadius = 256.0f;
+};
+
+/// Allowed range of σ (SPEC section 4), shared by sigma, sigmaMin/Max and sigmaNear/Far.
+inline constexpr float kSigmaLowest = 0.5f;
+inline constexpr float kSigmaHighest = 64.0f;
+/// Mask-normalization threshold of SPEC section 5: below it a pixel has no covered support.
+inline constexpr double kMaskDenominatorThreshold = 1e-6;
+
+/// Checks every field against its documented range, whatever the LOD mode (so a params
+/// block is valid or not independently of which mode later reads it). On failure returns
+/// InvalidArgument whose message names the parameter, its value and the allowed range,
+/// e.g. "sigma = 100 is outside [0.5, 64]"; non-finite values are rejected the same way.
+Result<void> validate(const DescriptorParams& params);
+
+/// The scaling constant K = atanh((2^B − 2)/(2^B − 1)) of SPEC section 3, in double
+/// K(8) = atanh(254/255) = ½·ln(509) ≈ 3.116224. (SPEC section 3 prints "≈ 3.10630", which
+/// does not satisfy its own formula; the formula is the definition.) Precondition:
+/// 2 ≤ bits ≤ 24 (validate() checks it).
+double scalingK(int bits);
+
+/// Kernel radius R = ceil(3σ) of SPEC section 4; the kernels below have 2R + 1 taps.
+int gaussianRadius(float sigma);
+
+/// Smoothing kernel g(t) = e(t)/Σe(u), e(t) = exp(−t²/(2σ²)), t = −R..R, stored at index
+/// t + R. Computed in double and rounded to float once, so it sums to 1 within float
+/// rounding. Precondition: σ in [0.5, 64].
+std::vector<float> gaussianWeights(float sigma);
+
+/// Derivative kernel g'(t) = −t·e(t)/Σu²e(u), index t + R. With (f ⊗ h)(x) = Σ_t f(x−t)h(t)
+/// the response to the ramp f(x) = x is +1: f ⊗ g' is df/dx in units per pixel.
+/// Precondition: σ in [0.5, 64].
+std::vector<float> gaussianDerivativeWeights(float sigma);
+
+/// The M geometric LOD scales σ_j = σ_min·(σ_max/σ_min)^(j/(M−1)), j = 0..M−1 (first and
+/// last exactly sigmaMin and sigmaMax). Precondition: validate(params) succeeded.
+std::vector<float> lodScales(const DescriptorParams& params);
+
+} // namespace ar
