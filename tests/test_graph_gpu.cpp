@@ -92,6 +92,13 @@ struct TestPasses {
   }
 };
 
+// Every GPU graph test poisons graph-created images so that an unwritten pixel reads NaN.
+const CompileOptions kPoison = [] {
+  CompileOptions o;
+  o.poisonImages = true;
+  return o;
+}();
+
 float ramp(uint32_t x, uint32_t y) { return static_cast<float>(x) + 1000.0f * static_cast<float>(y); }
 
 Result<std::vector<float>> readOutput(const CompiledGraph& cg, ImageHandle h) {
@@ -114,7 +121,7 @@ TEST_F(GpuTest, RasterThenThreeComputePassesMatchCpu) {
   tp.compute(g, "Add", "test_add.comp", {a, b}, false, c);                   // c = 3a + 1
   tp.compute(g, "Sample", "test_sample.comp", {c}, true, d);                 // d = 9a + 3
   g.markOutput(d);
-  auto cg = CompiledGraph::compile(ctx(), std::move(g));
+  auto cg = CompiledGraph::compile(ctx(), std::move(g), kPoison);
   AR_ASSERT_OK(cg);
   ASSERT_EQ((*cg)->plan().order.size(), 4u);
 
@@ -154,7 +161,7 @@ TEST_F(GpuTest, AliasedTransientsShareMemoryAndStayCorrect) {
   tp.compute(g, "A3", "test_affine.comp", {t3}, false, t4, {1.0f, -1.0f});  // t4 = 2r + 9
   tp.compute(g, "Sum", "test_add.comp", {t3, t4}, false, out);              // out = 4r + 19
   g.markOutput(out);
-  auto cg = CompiledGraph::compile(ctx(), std::move(g));
+  auto cg = CompiledGraph::compile(ctx(), std::move(g), kPoison);
   AR_ASSERT_OK(cg);
   const GraphPlan& plan = (*cg)->plan();
   ASSERT_TRUE(plan.aliases(t1.index, t3.index) || plan.aliases(t1.index, t4.index) || plan.aliases(t2.index, t4.index))
@@ -196,7 +203,7 @@ TEST_F(GpuTest, ImportedImagesAreLeftInThePromisedLayout) {
   auto mid = g.createImage("mid", {});
   tp.compute(g, "Scale", "test_affine.comp", {hin}, false, mid, {4.0f, 0.0f});  // mid = i
   tp.compute(g, "Triple", "test_sample.comp", {mid}, true, hout);              // out = 3i
-  auto cg = CompiledGraph::compile(ctx(), std::move(g));
+  auto cg = CompiledGraph::compile(ctx(), std::move(g), kPoison);
   AR_ASSERT_OK(cg);
   AR_ASSERT_OK(ctx().submitAndWait([&](VkCommandBuffer cmd) { (*cg)->record(cmd); }));
   // Reading back with the promised layouts: a wrong layout is a validation error, which fails the test.
@@ -206,6 +213,22 @@ TEST_F(GpuTest, ImportedImagesAreLeftInThePromisedLayout) {
   auto back = readbackImageFloat(ctx(), in->handle(), VK_FORMAT_R32_SFLOAT, W, H, externalStateOf(Access::SampledReadFragment));
   AR_ASSERT_OK(back);
   EXPECT_EQ(*back, src);
+}
+
+TEST_F(GpuTest, PoisonRevealsPixelsNoPassWrites) {
+  const uint32_t W = 9, H = 7;
+  RenderGraph g(W, H);
+  auto out = g.createImage("out", {});
+  // Declares the write but dispatches nothing: the output must come back as NaN, which is
+  // what makes "every output pixel equals the reference" a test that can fail.
+  g.addPass("Lazy", PassType::Compute).write(out, Access::StorageWriteCompute).onRecord([](PassRecordContext&) {});
+  g.markOutput(out);
+  auto cg = CompiledGraph::compile(ctx(), std::move(g), kPoison);
+  AR_ASSERT_OK(cg);
+  AR_ASSERT_OK(ctx().submitAndWait([&](VkCommandBuffer cmd) { (*cg)->record(cmd); }));
+  auto o = readOutput(**cg, out);
+  AR_ASSERT_OK(o);
+  for (float v : *o) ASSERT_TRUE(std::isnan(v));
 }
 
 // The way a host engine does it: its own instance and device (validation on through its own
@@ -294,7 +317,7 @@ TEST(AdoptedDevice, HostCreatedDeviceRecordsIntoHostCommandBuffer) {
     tp.ramp(g, "Raster", a, depth);
     tp.compute(g, "Affine", "test_affine.comp", {a}, false, b, {-1.0f, 2.0f});
     g.markOutput(b);
-    auto cg = CompiledGraph::compile(**ctx, std::move(g));
+    auto cg = CompiledGraph::compile(**ctx, std::move(g), kPoison);
     AR_ASSERT_OK(cg);
 
     // The host's own command pool, command buffer, submission and fence.

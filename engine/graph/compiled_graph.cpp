@@ -1,5 +1,7 @@
 #include "engine/graph/compiled_graph.hpp"
 
+#include <limits>
+
 namespace ar {
 
 VkImage PassResources::image(ImageHandle h) const { return graph_->image(h); }
@@ -31,7 +33,9 @@ Result<std::unique_ptr<CompiledGraph>> CompiledGraph::compile(const VulkanContex
   cg->images_.resize(decls.size());
   for (uint32_t i = 0; i < decls.size(); ++i) {
     if (decls[i].imported || !usageOnly->lifetimes[i].used()) continue;
-    ImageCreateInfo ci{decls[i].desc.format, g.imageWidth({i}), g.imageHeight({i}), usageOnly->usage[i]};
+    VkImageUsageFlags usage = usageOnly->usage[i];
+    if (options.poisonImages && !isDepthFormat(decls[i].desc.format)) usage |= VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+    ImageCreateInfo ci{decls[i].desc.format, g.imageWidth({i}), g.imageHeight({i}), usage};
     auto img = Image::create(ctx, ci, /*allocate=*/decls[i].output);
     if (!img) return Error{img.error().code, "image '" + decls[i].name + "': " + img.error().message, img.error().vkResult};
     cg->images_[i] = std::move(*img);
@@ -115,7 +119,8 @@ void CompiledGraph::record(VkCommandBuffer cmd) {
       label.pLabelName = pass.name.c_str();
       ctx_->cmdBeginDebugLabel()(cmd, &label);
     }
-    emitBarriers(cmd, plan_.barriers[slot]);
+    if (options_.poisonImages) poisonFirstUses(cmd, slot);
+    else emitBarriers(cmd, plan_.barriers[slot]);
     if (queryPool_) vk.vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, queryPool_, slot * 2);
     if (pass.type == PassType::Raster) {
       std::vector<VkRenderingAttachmentInfo> colors;
@@ -162,6 +167,40 @@ void CompiledGraph::record(VkCommandBuffer cmd) {
   }
   emitBarriers(cmd, plan_.finalBarriers);
   recorded_ = true;
+}
+
+void CompiledGraph::poisonFirstUses(VkCommandBuffer cmd, uint32_t slot) const {
+  // A first use of a graph-created colour image becomes: discard -> clear to NaN -> the
+  // planned layout and access, with the planned source scope on the first barrier.
+  std::vector<PlannedBarrier> before, after, rest;
+  std::vector<uint32_t> cleared;
+  for (const PlannedBarrier& b : plan_.barriers[slot]) {
+    const ImageDecl& d = graph_.images()[b.image];
+    if (!d.imported && !isDepthFormat(d.desc.format) && plan_.lifetimes[b.image].first == slot) {
+      PlannedBarrier toClear = b;
+      toClear.dstStages = VK_PIPELINE_STAGE_2_CLEAR_BIT;
+      toClear.dstAccess = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+      toClear.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+      toClear.newLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+      before.push_back(toClear);
+      PlannedBarrier fromClear = b;
+      fromClear.srcStages = VK_PIPELINE_STAGE_2_CLEAR_BIT;
+      fromClear.srcAccess = VK_ACCESS_2_TRANSFER_WRITE_BIT;
+      fromClear.oldLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+      after.push_back(fromClear);
+      cleared.push_back(b.image);
+    } else {
+      rest.push_back(b);
+    }
+  }
+  emitBarriers(cmd, before);
+  VkClearColorValue nan{};
+  for (float& f : nan.float32) f = std::numeric_limits<float>::quiet_NaN();
+  const VkImageSubresourceRange range{VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  for (uint32_t i : cleared)
+    ctx_->vk().vkCmdClearColorImage(cmd, image(ImageHandle{i}), VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &nan, 1, &range);
+  rest.insert(rest.end(), after.begin(), after.end());
+  emitBarriers(cmd, rest);
 }
 
 Result<std::vector<PassTiming>> CompiledGraph::timings() const {

@@ -48,6 +48,10 @@ struct CompileOptions {
   PlanOptions plan{};
   bool timestamps = true;   ///< per-pass GPU timestamps (when the queue family supports them)
   bool debugLabels = true;  ///< per-pass VK_EXT_debug_utils labels (when available)
+  /// Debugging and tests: fill every graph-created colour image with NaN just before its
+  /// first use in each recording, so that a pixel no pass writes shows up as NaN (and stale
+  /// data of an aliased image cannot pass for a result).
+  bool poisonImages = false;
 };
 
 /// GPU time of one pass of the last completed recording.
@@ -84,6 +88,7 @@ public:
 private:
   CompiledGraph(const VulkanContext& ctx, RenderGraph graph) : ctx_(&ctx), graph_(std::move(graph)) {}
   void emitBarriers(VkCommandBuffer cmd, const std::vector<PlannedBarrier>& barriers) const;
+  void poisonFirstUses(VkCommandBuffer cmd, uint32_t slot) const;
 
   const VulkanContext* ctx_;
   RenderGraph graph_;
