@@ -1,0 +1,62 @@
+#pragma once
+/// @file exr_writer.hpp
+/// One multi-channel float32 OpenEXR frame: the exchange format of SPEC section 11 (channels
+/// `N.X`, `S.Y`, `cel.R`, ...; header attributes `ar.sigma`, ..., view/projection matrices,
+/// version), and a reader returning everything back for tests and tools.
+
+#include <string>
+#include <string_view>
+#include <variant>
+#include <vector>
+
+#include <glm/glm.hpp>
+
+#include "engine/core/result.hpp"
+
+namespace ar {
+
+/// One named float plane of width·height samples, row 0 = top row.
+struct ExrChannel {
+  std::string name;
+  std::vector<float> data;
+};
+
+/// Value of a header attribute. Stored in the file as the OpenEXR types `string`, `float`,
+/// `int`, `v3f` and `m44f`. A glm::mat4 `m` (column-major, m[c][r]) is stored as the Imath
+/// M44f `x` with x[i][j] = m[i][j]: the same 16 floats in the same order, which for Imath's
+/// row-vector convention is the same transform (translation in x[3][0..2]).
+using ExrAttributeValue = std::variant<std::string, float, int, glm::vec3, glm::mat4>;
+
+/// A named header attribute.
+struct ExrAttribute {
+  std::string name;
+  ExrAttributeValue value;
+};
+
+/// A whole frame: shape, channels and header attributes.
+struct ExrFrame {
+  uint32_t width = 0;
+  uint32_t height = 0;
+  std::vector<ExrChannel> channels;     ///< on read: in the file's order (OpenEXR sorts by name)
+  std::vector<ExrAttribute> attributes; ///< on read: every attribute of the five types above,
+                                        ///< including standard ones (e.g. pixelAspectRatio)
+
+  /// The channel of that name, or nullptr.
+  const ExrChannel* channel(std::string_view name) const;
+  /// The attribute of that name, or nullptr.
+  const ExrAttribute* attribute(std::string_view name) const;
+};
+
+/// Writes `frame` as a scanline OpenEXR file, every channel FLOAT (32 bit), ZIP compression
+/// (lossless), data window (0,0)–(width−1,height−1). Atomic (atomic_write.hpp).
+/// Errors: InvalidArgument (empty shape, a channel of the wrong size, an empty, duplicate or
+/// reserved name — `channels`, `compression`, `dataWindow`, `displayWindow`, `lineOrder`,
+/// `pixelAspectRatio`, `screenWindowCenter`, `screenWindowWidth`, `tiles`, `type`, `name`,
+/// `version`, `chunkCount` — or no channel at all), IoError (unwritable destination).
+Result<void> writeExrFrame(const std::string& path, const ExrFrame& frame);
+
+/// Reads every channel of an OpenEXR file (converted to float) and every header attribute of
+/// type string, float, int, v3f or m44f. Errors: FileNotFound, ParseError.
+Result<ExrFrame> readExrFrame(const std::string& path);
+
+} // namespace ar

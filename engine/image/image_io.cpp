@@ -1,0 +1,269 @@
+#include "engine/image/image_io.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <csetjmp>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <filesystem>
+#include <fstream>
+
+#include <png.h>
+
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+
+#include "engine/image/atomic_write.hpp"
+
+namespace ar {
+
+namespace {
+
+constexpr std::size_t kMaxSamples = std::size_t{1} << 28;
+
+// libpng reports errors through longjmp. Everything the read/write touches after setjmp lives
+// in one of these structs (memory reached through a reference), never in a non-volatile local
+// of the function that called setjmp, so its values stay defined after the jump.
+struct PngState {
+  png_structp png = nullptr;
+  png_infop info = nullptr;
+  FILE* file = nullptr;
+  std::string message;
+  // read side
+  uint32_t width = 0, height = 0, channels = 0, bitDepth = 0;
+  std::vector<png_byte> data;
+  std::vector<png_bytep> rows;
+};
+
+void pngError(png_structp png, png_const_charp msg) {
+  auto* st = static_cast<PngState*>(png_get_error_ptr(png));
+  if (st) st->message = msg ? msg : "libpng error";
+  png_longjmp(png, 1);
+}
+
+void pngWarning(png_structp, png_const_charp) {} // warnings (e.g. bad CRC in ancillary chunks) are not failures
+
+bool readPngCore(PngState& st) {
+  if (setjmp(png_jmpbuf(st.png))) return false;
+  png_init_io(st.png, st.file);
+  png_read_info(st.png, st.info);
+  const png_uint_32 w = png_get_image_width(st.png, st.info);
+  const png_uint_32 h = png_get_image_height(st.png, st.info);
+  const int colorType = png_get_color_type(st.png, st.info);
+  const int depth = png_get_bit_depth(st.png, st.info);
+  if (colorType == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(st.png);
+  if (colorType == PNG_COLOR_TYPE_GRAY && depth < 8) png_set_expand_gray_1_2_4_to_8(st.png);
+  if (png_get_valid(st.png, st.info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(st.png);
+  png_set_interlace_handling(st.png);
+  png_read_update_info(st.png, st.info);
+  st.width = w;
+  st.height = h;
+  st.channels = png_get_channels(st.png, st.info);
+  st.bitDepth = png_get_bit_depth(st.png, st.info);
+  if (static_cast<std::size_t>(w) * h * st.channels > kMaxSamples) {
+    st.message = "image too large";
+    return false;
+  }
+  const std::size_t rowBytes = png_get_rowbytes(st.png, st.info);
+  st.data.resize(rowBytes * h);
+  st.rows.resize(h);
+  for (png_uint_32 y = 0; y < h; ++y) st.rows[y] = st.data.data() + y * rowBytes;
+  png_read_image(st.png, st.rows.data());
+  png_read_end(st.png, nullptr);
+  return true;
+}
+
+Result<Image> loadPng(const std::string& path) {
+  PngState st;
+  st.file = std::fopen(path.c_str(), "rb");
+  if (!st.file) return makeError(ErrorCode::FileNotFound, "cannot open '" + path + "'");
+  st.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &st, pngError, pngWarning);
+  if (st.png) st.info = png_create_info_struct(st.png);
+  if (!st.png || !st.info) {
+    png_destroy_read_struct(st.png ? &st.png : nullptr, nullptr, nullptr);
+    std::fclose(st.file);
+    return makeError(ErrorCode::OutOfMemory, "libpng could not allocate its reader");
+  }
+  const bool ok = readPngCore(st);
+  png_destroy_read_struct(&st.png, &st.info, nullptr);
+  std::fclose(st.file);
+  if (!ok) {
+    if (st.message == "image too large")
+      return makeError(ErrorCode::OutOfMemory, "PNG '" + path + "' is larger than 2^28 samples");
+    return makeError(ErrorCode::ParseError, "PNG '" + path + "' is truncated or corrupt: " + st.message);
+  }
+  if (st.channels < 1 || st.channels > 4 || (st.bitDepth != 8 && st.bitDepth != 16))
+    return makeError(ErrorCode::ParseError, "PNG '" + path + "': unsupported layout after expansion");
+
+  Image img = Image::filled(st.width, st.height, st.channels);
+  const std::size_t n = img.sampleCount();
+  if (st.bitDepth == 8) {
+    for (std::size_t i = 0; i < n; ++i) img.pixels[i] = st.data[i] / 255.0f;
+  } else {
+    // PNG stores 16-bit samples big-endian; decode explicitly instead of png_set_swap.
+    for (std::size_t i = 0; i < n; ++i) {
+      const unsigned v = (unsigned(st.data[2 * i]) << 8) | st.data[2 * i + 1];
+      img.pixels[i] = static_cast<float>(v / 65535.0);
+    }
+  }
+  return img;
+}
+
+Result<Image> loadExr(const std::string& path) {
+  try {
+    Imf::InputFile file(path.c_str());
+    const Imf::Header& header = file.header();
+    const Imath::Box2i dw = header.dataWindow();
+    const long w = long(dw.max.x) - dw.min.x + 1;
+    const long h = long(dw.max.y) - dw.min.y + 1;
+    if (w <= 0 || h <= 0) return makeError(ErrorCode::ParseError, "EXR '" + path + "' has an empty data window");
+    const Imf::ChannelList& list = header.channels();
+    auto has = [&](const char* name) { return list.findChannel(name) != nullptr; };
+    std::vector<std::string> names;
+    if (has("G") || has("B")) names = {"R", "G", "B"};
+    else if (has("R")) names = {"R"};
+    else if (has("Y")) names = {"Y"};
+    else
+      return makeError(ErrorCode::ParseError,
+                       "EXR '" + path + "' has none of the channels R, G, B, Y (channel count/names unsupported)");
+    if (has("A")) names.push_back("A");
+    const uint32_t c = static_cast<uint32_t>(names.size());
+    if (static_cast<std::size_t>(w) * h * c > kMaxSamples)
+      return makeError(ErrorCode::OutOfMemory, "EXR '" + path + "' is larger than 2^28 samples");
+    Image img = Image::filled(uint32_t(w), uint32_t(h), c);
+    Imf::FrameBuffer fb;
+    const std::size_t xs = sizeof(float) * c, ys = xs * std::size_t(w);
+    // Base pointer shifted so that data-window pixel (min.x, min.y) lands on pixels[0]; the
+    // arithmetic is done on integers because the intermediate pointer is outside the array.
+    const intptr_t base = reinterpret_cast<intptr_t>(img.pixels.data()) -
+                          intptr_t(dw.min.x) * intptr_t(xs) - intptr_t(dw.min.y) * intptr_t(ys);
+    for (uint32_t k = 0; k < c; ++k) {
+      // Missing members of R, G, B are filled with 0 by OpenEXR (fillValue).
+      fb.insert(names[k], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(base + intptr_t(k * sizeof(float))), xs, ys,
+                                     1, 1, 0.0));
+    }
+    file.setFrameBuffer(fb);
+    file.readPixels(dw.min.y, dw.max.y);
+    return img;
+  } catch (const std::exception& e) {
+    return makeError(ErrorCode::ParseError, "EXR '" + path + "' cannot be read: " + e.what());
+  }
+}
+
+uint16_t quantize(float v, double maxCode) {
+  const double c = std::clamp(static_cast<double>(std::isnan(v) ? 0.0f : v), 0.0, 1.0);
+  return static_cast<uint16_t>(std::lround(c * maxCode));
+}
+
+bool writePngCore(PngState& st, const Image& img, int bitDepth) {
+  if (setjmp(png_jmpbuf(st.png))) return false;
+  static constexpr int kTypes[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
+                                   PNG_COLOR_TYPE_RGB_ALPHA};
+  png_init_io(st.png, st.file);
+  png_set_IHDR(st.png, st.info, img.width, img.height, bitDepth, kTypes[img.channels - 1], PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  png_write_info(st.png, st.info);
+  png_write_image(st.png, st.rows.data());
+  png_write_end(st.png, nullptr);
+  return true;
+}
+
+Result<void> writePng(const std::string& path, const Image& img, bool encode, int bitDepth) {
+  if (!img.valid() || img.channels > 4)
+    return makeError(ErrorCode::InvalidArgument, "cannot write '" + path + "': image must be non-empty with 1-4 channels");
+  if (img.width > 0x7fffffffu || img.height > 0x7fffffffu)
+    return makeError(ErrorCode::InvalidArgument, "cannot write '" + path + "': image too large for PNG");
+
+  // Prepare the encoded rows before libpng runs, so the setjmp section only writes.
+  PngState st;
+  const uint32_t colorChannels = (img.channels == 2 || img.channels == 4) ? img.channels - 1 : img.channels;
+  const std::size_t bytesPerSample = bitDepth == 16 ? 2 : 1;
+  const std::size_t rowBytes = std::size_t(img.width) * img.channels * bytesPerSample;
+  const double maxCode = bitDepth == 16 ? 65535.0 : 255.0;
+  st.data.resize(rowBytes * img.height);
+  for (std::size_t i = 0, n = img.sampleCount(); i < n; ++i) {
+    float v = img.pixels[i];
+    if (encode && (i % img.channels) < colorChannels) v = srgbEncode(v);
+    const uint16_t q = quantize(v, maxCode);
+    if (bitDepth == 16) {
+      st.data[2 * i] = png_byte(q >> 8);
+      st.data[2 * i + 1] = png_byte(q & 0xff);
+    } else {
+      st.data[i] = png_byte(q);
+    }
+  }
+  st.rows.resize(img.height);
+  for (uint32_t y = 0; y < img.height; ++y) st.rows[y] = st.data.data() + y * rowBytes;
+
+  auto temp = createTempSibling(path);
+  if (!temp) return temp.error();
+  TempFile tf = *temp;
+  st.file = ::fdopen(tf.fd, "wb");
+  if (!st.file) {
+    discardTempFile(tf);
+    return makeError(ErrorCode::IoError, "cannot open a stream on '" + tf.path + "'");
+  }
+  tf.fd = -1; // owned by the FILE now
+  st.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &st, pngError, pngWarning);
+  if (st.png) st.info = png_create_info_struct(st.png);
+  bool ok = st.png && st.info && writePngCore(st, img, bitDepth);
+  if (st.png) png_destroy_write_struct(&st.png, st.info ? &st.info : nullptr);
+  ok = (std::fflush(st.file) == 0) && ok;
+  ok = (std::fclose(st.file) == 0) && ok;
+  if (!ok) {
+    discardTempFile(tf);
+    return makeError(ErrorCode::IoError,
+                     "writing PNG '" + path + "' failed" + (st.message.empty() ? std::string() : ": " + st.message));
+  }
+  return commitTempFile(tf, path);
+}
+
+} // namespace
+
+float srgbEncode(float linear) {
+  const double x = std::clamp(static_cast<double>(linear), 0.0, 1.0);
+  if (!(x == x)) return 0.0f;
+  return static_cast<float>(x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055);
+}
+
+float srgbDecode(float encoded) {
+  const double x = std::clamp(static_cast<double>(encoded), 0.0, 1.0);
+  if (!(x == x)) return 0.0f;
+  return static_cast<float>(x <= 0.04045 ? x / 12.92 : std::pow((x + 0.055) / 1.055, 2.4));
+}
+
+Result<Image> loadImage(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    return makeError(ErrorCode::FileNotFound, "image file '" + path + "' does not exist");
+  if (std::filesystem::is_directory(path, ec))
+    return makeError(ErrorCode::FileNotFound, "'" + path + "' is a directory, not an image file");
+  std::array<unsigned char, 8> sig{};
+  std::size_t got = 0;
+  {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) return makeError(ErrorCode::FileNotFound, "cannot open image file '" + path + "'");
+    in.read(reinterpret_cast<char*>(sig.data()), sig.size());
+    got = static_cast<std::size_t>(in.gcount());
+  }
+  if (got == 0) return makeError(ErrorCode::ParseError, "image file '" + path + "' is empty");
+  static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  static constexpr unsigned char kExr[4] = {0x76, 0x2f, 0x31, 0x01};
+  if (got == 8 && std::memcmp(sig.data(), kPng, 8) == 0) return loadPng(path);
+  if (got >= 4 && std::memcmp(sig.data(), kExr, 4) == 0) return loadExr(path);
+  return makeError(ErrorCode::ParseError, "'" + path + "' is neither a PNG nor an OpenEXR image (or is truncated)");
+}
+
+Result<void> writePng16(const std::string& path, const Image& image, bool encode) {
+  return writePng(path, image, encode, 16);
+}
+
+Result<void> writePng8(const std::string& path, const Image& image, bool encode) {
+  return writePng(path, image, encode, 8);
+}
+
+} // namespace ar

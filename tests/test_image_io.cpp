@@ -1,0 +1,395 @@
+// Image I/O: PNG decoding of every colour type against files written by libpng directly,
+// the 8/16-bit writers, the multi-channel EXR frame writer/reader, error reporting and the
+// atomic-write guarantee.
+
+#include <gtest/gtest.h>
+
+#include <png.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+#include "engine/image/exr_writer.hpp"
+#include "engine/image/image_io.hpp"
+
+namespace fs = std::filesystem;
+using namespace ar;
+
+namespace {
+
+// A fresh folder per test, removed afterwards.
+class ImageIo : public ::testing::Test {
+protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("ar_image_io_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::permissions(dir_, fs::perms::owner_all, fs::perm_options::add, ec);
+    fs::remove_all(dir_, ec);
+  }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  // Files in the folder (to catch leftover temporaries).
+  std::vector<std::string> listing() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+  fs::path dir_;
+};
+
+// Writes a PNG with plain libpng calls, independent of the code under test. `samples` are
+// code values (0..2^depth−1), interleaved; for palette images they are palette indices.
+void writeRawPng(const std::string& path, int w, int h, int colorType, int depth, const std::vector<unsigned>& samples,
+                 const std::vector<png_color>& palette = {}) {
+  FILE* f = std::fopen(path.c_str(), "wb");
+  ASSERT_NE(f, nullptr);
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  if (setjmp(png_jmpbuf(png))) {
+    png_destroy_write_struct(&png, &info);
+    std::fclose(f);
+    FAIL() << "libpng failed writing the test file";
+  }
+  png_init_io(png, f);
+  png_set_IHDR(png, info, w, h, depth, colorType, PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  if (!palette.empty()) png_set_PLTE(png, info, palette.data(), int(palette.size()));
+  png_write_info(png, info);
+  const int channels = samples.size() / (w * h);
+  std::vector<png_byte> row(w * channels * 2);
+  for (int y = 0; y < h; ++y) {
+    for (int i = 0; i < w * channels; ++i) {
+      const unsigned v = samples[y * w * channels + i];
+      if (depth == 16) {
+        row[2 * i] = png_byte(v >> 8);
+        row[2 * i + 1] = png_byte(v & 0xff);
+      } else {
+        row[i] = png_byte(v);
+      }
+    }
+    png_write_row(png, row.data());
+  }
+  png_write_end(png, nullptr);
+  png_destroy_write_struct(&png, &info);
+  std::fclose(f);
+}
+
+// Bit depth of a PNG as stored, read with plain libpng.
+int storedBitDepth(const std::string& path) {
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return -1;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  int depth = -1;
+  if (!setjmp(png_jmpbuf(png))) {
+    png_init_io(png, f);
+    png_read_info(png, info);
+    depth = png_get_bit_depth(png, info);
+  }
+  png_destroy_read_struct(&png, &info, nullptr);
+  std::fclose(f);
+  return depth;
+}
+
+std::vector<unsigned> randomCodes(std::size_t n, unsigned maxCode, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<unsigned> dist(0, maxCode);
+  std::vector<unsigned> v(n);
+  for (auto& x : v) x = dist(rng);
+  v[0] = 0; // make sure both ends of the range are exercised
+  v[n - 1] = maxCode;
+  return v;
+}
+
+Image randomImage(uint32_t w, uint32_t h, uint32_t c, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> dist(0.0f, 1.0f);
+  Image img = Image::filled(w, h, c);
+  for (auto& v : img.pixels) v = dist(rng);
+  return img;
+}
+
+struct PngCase {
+  int colorType;
+  int depth;
+  uint32_t channels;
+};
+
+} // namespace
+
+TEST_F(ImageIo, LoadsEveryPngColorTypeAndDepthAsStoredValues) {
+  const PngCase cases[] = {{PNG_COLOR_TYPE_GRAY, 8, 1},       {PNG_COLOR_TYPE_GRAY, 16, 1},
+                           {PNG_COLOR_TYPE_GRAY_ALPHA, 8, 2}, {PNG_COLOR_TYPE_GRAY_ALPHA, 16, 2},
+                           {PNG_COLOR_TYPE_RGB, 8, 3},        {PNG_COLOR_TYPE_RGB, 16, 3},
+                           {PNG_COLOR_TYPE_RGB_ALPHA, 8, 4},  {PNG_COLOR_TYPE_RGB_ALPHA, 16, 4}};
+  const int w = 7, h = 5; // odd sizes catch row-stride mistakes
+  for (const auto& pc : cases) {
+    SCOPED_TRACE("color type " + std::to_string(pc.colorType) + ", depth " + std::to_string(pc.depth));
+    const unsigned maxCode = (1u << pc.depth) - 1;
+    const auto codes = randomCodes(std::size_t(w) * h * pc.channels, maxCode, 17 + pc.colorType * 3 + pc.depth);
+    const std::string p = path("in.png");
+    writeRawPng(p, w, h, pc.colorType, pc.depth, codes);
+    auto img = loadImage(p);
+    ASSERT_TRUE(img) << img.error().describe();
+    ASSERT_EQ(img->width, uint32_t(w));
+    ASSERT_EQ(img->height, uint32_t(h));
+    ASSERT_EQ(img->channels, pc.channels);
+    // code/maxCode computed in float by the loader: exact up to float rounding (≤ 1 ulp of 1).
+    for (std::size_t i = 0; i < codes.size(); ++i)
+      ASSERT_NEAR(img->pixels[i], double(codes[i]) / maxCode, 1e-7) << "sample " << i;
+  }
+}
+
+TEST_F(ImageIo, ExpandsPalettePngToRgb) {
+  const std::vector<png_color> palette = {{0, 0, 0}, {255, 0, 0}, {10, 200, 30}, {255, 255, 255}};
+  const std::vector<unsigned> indices = {0, 1, 2, 3, 3, 2};
+  writeRawPng(path("pal.png"), 3, 2, PNG_COLOR_TYPE_PALETTE, 8, indices, palette);
+  auto img = loadImage(path("pal.png"));
+  ASSERT_TRUE(img) << img.error().describe();
+  ASSERT_EQ(img->channels, 3u);
+  for (std::size_t i = 0; i < indices.size(); ++i) {
+    const png_color c = palette[indices[i]];
+    EXPECT_NEAR(img->pixels[3 * i + 0], c.red / 255.0, 1e-7);
+    EXPECT_NEAR(img->pixels[3 * i + 1], c.green / 255.0, 1e-7);
+    EXPECT_NEAR(img->pixels[3 * i + 2], c.blue / 255.0, 1e-7);
+  }
+}
+
+TEST_F(ImageIo, Png16RoundTripWithinHalfCode) {
+  for (uint32_t c = 1; c <= 4; ++c) {
+    const Image img = randomImage(9, 4, c, 100 + c);
+    ASSERT_TRUE(writePng16(path("o.png"), img, false));
+    EXPECT_EQ(storedBitDepth(path("o.png")), 16);
+    auto back = loadImage(path("o.png"));
+    ASSERT_TRUE(back) << back.error().describe();
+    ASSERT_EQ(back->channels, c);
+    // Round-to-nearest quantization: at most half a code step, plus float rounding.
+    for (std::size_t i = 0; i < img.pixels.size(); ++i)
+      ASSERT_NEAR(back->pixels[i], img.pixels[i], 0.5 / 65535 + 1e-7) << "channels " << c << " sample " << i;
+  }
+}
+
+TEST_F(ImageIo, Png8RoundTripWithinHalfCode) {
+  for (uint32_t c = 1; c <= 4; ++c) {
+    const Image img = randomImage(6, 3, c, 200 + c);
+    ASSERT_TRUE(writePng8(path("o8.png"), img, false));
+    EXPECT_EQ(storedBitDepth(path("o8.png")), 8);
+    auto back = loadImage(path("o8.png"));
+    ASSERT_TRUE(back) << back.error().describe();
+    for (std::size_t i = 0; i < img.pixels.size(); ++i)
+      ASSERT_NEAR(back->pixels[i], img.pixels[i], 0.5 / 255 + 1e-7);
+  }
+}
+
+TEST_F(ImageIo, SrgbEncodingFollowsIec61966AndSparesAlpha) {
+  // Reference points of the standard's piecewise curve, and its continuity at the knee.
+  EXPECT_FLOAT_EQ(srgbEncode(0.0f), 0.0f);
+  EXPECT_FLOAT_EQ(srgbEncode(1.0f), 1.0f);
+  EXPECT_NEAR(srgbEncode(0.5f), 1.055 * std::pow(0.5, 1 / 2.4) - 0.055, 1e-6);
+  EXPECT_NEAR(srgbEncode(0.001f), 0.01292, 1e-6);
+  EXPECT_NEAR(srgbEncode(0.0031308f), 0.04045, 1e-4); // both branches meet here
+  for (float x = 0.0f; x <= 1.0f; x += 0.01f) EXPECT_NEAR(srgbDecode(srgbEncode(x)), x, 1e-5);
+
+  Image img = Image::filled(1, 1, 4);
+  img.pixels = {0.25f, 0.5f, 0.75f, 0.25f};
+  ASSERT_TRUE(writePng16(path("s.png"), img, true));
+  auto back = loadImage(path("s.png"));
+  ASSERT_TRUE(back);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(back->pixels[c], srgbEncode(img.pixels[c]), 0.5 / 65535 + 1e-7);
+  EXPECT_NEAR(back->pixels[3], 0.25, 0.5 / 65535 + 1e-7) << "alpha must not be encoded";
+}
+
+TEST_F(ImageIo, ExrFrameRoundTripKeepsChannelsAndAttributes) {
+  ExrFrame f;
+  f.width = 5;
+  f.height = 3;
+  std::mt19937 rng(7);
+  std::normal_distribution<float> dist(0.0f, 10.0f);
+  for (const char* name : {"N.X", "N.Y", "S.Y", "cel.R", "mask"}) {
+    ExrChannel c{name, std::vector<float>(15)};
+    for (auto& v : c.data) v = dist(rng);
+    f.channels.push_back(c);
+  }
+  glm::mat4 view(1.0f);
+  view[3] = glm::vec4(1.5f, -2.0f, 3.25f, 1.0f);
+  view[0][1] = 0.125f;
+  f.attributes = {{"ar.sigma", 2.5f},
+                  {"ar.scales", 4},
+                  {"ar.arm", std::string("convex")},
+                  {"ar.light", glm::vec3(-0.4f, 0.6f, 1.0f)},
+                  {"ar.view", view}};
+  ASSERT_TRUE(writeExrFrame(path("f.exr"), f));
+  EXPECT_EQ(listing(), std::vector<std::string>{"f.exr"}) << "a temporary was left behind";
+  auto back = readExrFrame(path("f.exr"));
+  ASSERT_TRUE(back) << back.error().describe();
+  EXPECT_EQ(back->width, 5u);
+  EXPECT_EQ(back->height, 3u);
+  ASSERT_EQ(back->channels.size(), f.channels.size());
+  for (const auto& c : f.channels) {
+    const ExrChannel* b = back->channel(c.name);
+    ASSERT_NE(b, nullptr) << c.name;
+    EXPECT_EQ(b->data, c.data) << "float32 + ZIP is lossless: channel " << c.name;
+  }
+  auto attr = [&](const char* n) -> const ExrAttributeValue& {
+    const ExrAttribute* a = back->attribute(n);
+    EXPECT_NE(a, nullptr) << n;
+    static const ExrAttributeValue kNone = 0;
+    return a ? a->value : kNone;
+  };
+  EXPECT_EQ(std::get<float>(attr("ar.sigma")), 2.5f);
+  EXPECT_EQ(std::get<int>(attr("ar.scales")), 4);
+  EXPECT_EQ(std::get<std::string>(attr("ar.arm")), "convex");
+  EXPECT_EQ(std::get<glm::vec3>(attr("ar.light")), glm::vec3(-0.4f, 0.6f, 1.0f));
+  EXPECT_EQ(std::get<glm::mat4>(attr("ar.view")), view);
+}
+
+TEST_F(ImageIo, ExrFrameWriterRefusesBadFrames) {
+  ExrFrame f;
+  f.width = 2;
+  f.height = 2;
+  EXPECT_EQ(writeExrFrame(path("x.exr"), f).error().code, ErrorCode::InvalidArgument); // no channel
+  f.channels = {{"a", std::vector<float>(3)}};
+  EXPECT_EQ(writeExrFrame(path("x.exr"), f).error().code, ErrorCode::InvalidArgument); // wrong size
+  f.channels = {{"a", std::vector<float>(4)}, {"a", std::vector<float>(4)}};
+  EXPECT_EQ(writeExrFrame(path("x.exr"), f).error().code, ErrorCode::InvalidArgument); // duplicate
+  f.channels = {{"a", std::vector<float>(4)}};
+  f.attributes = {{"compression", 1}};
+  EXPECT_EQ(writeExrFrame(path("x.exr"), f).error().code, ErrorCode::InvalidArgument); // reserved
+  EXPECT_TRUE(listing().empty());
+}
+
+TEST_F(ImageIo, LoadsExrColorAndLuminanceChannels) {
+  ExrFrame rgba;
+  rgba.width = 3;
+  rgba.height = 2;
+  for (const char* n : {"R", "G", "B", "A"}) {
+    ExrChannel c{n, std::vector<float>(6)};
+    for (int i = 0; i < 6; ++i) c.data[i] = float(n[0]) + 0.25f * i; // distinct per channel and pixel
+    rgba.channels.push_back(c);
+  }
+  ASSERT_TRUE(writeExrFrame(path("rgba.exr"), rgba));
+  auto img = loadImage(path("rgba.exr"));
+  ASSERT_TRUE(img) << img.error().describe();
+  ASSERT_EQ(img->channels, 4u);
+  for (int i = 0; i < 6; ++i)
+    for (int c = 0; c < 4; ++c)
+      EXPECT_EQ(img->pixels[4 * i + c], rgba.channel(std::string(1, "RGBA"[c]))->data[i]);
+
+  ExrFrame y;
+  y.width = 2;
+  y.height = 2;
+  y.channels = {{"Y", {0.0f, 0.25f, 0.5f, 2.0f}}};
+  ASSERT_TRUE(writeExrFrame(path("y.exr"), y));
+  auto gray = loadImage(path("y.exr"));
+  ASSERT_TRUE(gray);
+  EXPECT_EQ(gray->channels, 1u);
+  EXPECT_EQ(gray->pixels, y.channels[0].data);
+
+  ExrFrame none;
+  none.width = none.height = 2;
+  none.channels = {{"depth", std::vector<float>(4)}};
+  ASSERT_TRUE(writeExrFrame(path("none.exr"), none));
+  auto bad = loadImage(path("none.exr"));
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, ErrorCode::ParseError);
+  EXPECT_NE(bad.error().message.find("channel"), std::string::npos) << bad.error().message;
+}
+
+TEST_F(ImageIo, ReportsMissingTruncatedAndGarbageFiles) {
+  auto missing = loadImage(path("nope.png"));
+  ASSERT_FALSE(missing);
+  EXPECT_EQ(missing.error().code, ErrorCode::FileNotFound);
+  EXPECT_NE(missing.error().message.find("nope.png"), std::string::npos);
+
+  { std::ofstream(path("empty.png")); }
+  EXPECT_EQ(loadImage(path("empty.png")).error().code, ErrorCode::ParseError);
+
+  {
+    std::ofstream g(path("garbage.png"), std::ios::binary);
+    g << "this is not an image at all, just some text";
+  }
+  EXPECT_EQ(loadImage(path("garbage.png")).error().code, ErrorCode::ParseError);
+
+  // A valid PNG and EXR cut in half.
+  ASSERT_TRUE(writePng16(path("full.png"), randomImage(32, 32, 3, 1), false));
+  ExrFrame f;
+  f.width = f.height = 32;
+  f.channels = {{"R", std::vector<float>(1024, 0.5f)}};
+  ASSERT_TRUE(writeExrFrame(path("full.exr"), f));
+  for (const char* name : {"full.png", "full.exr"}) {
+    std::ifstream in(path(name), std::ios::binary);
+    std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string cut = path(std::string("cut_") + name);
+    std::ofstream(cut, std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+    auto r = loadImage(cut);
+    ASSERT_FALSE(r) << name;
+    EXPECT_EQ(r.error().code, ErrorCode::ParseError) << r.error().describe();
+    // Corruption past the signature must also be caught: for PNG inside the CRC-protected
+    // chunks (a third into the file), for EXR in the header right after magic and version
+    // (OpenEXR does not checksum pixel data, so corrupt ZIP payload may decode silently).
+    std::string bad = bytes;
+    const bool png = std::string(name) == "full.png";
+    const std::size_t from = png ? bytes.size() / 3 : 8;
+    for (std::size_t i = from; i < from + 64 && i < bad.size(); ++i) bad[i] = char(~bad[i]);
+    const std::string corrupt = path(std::string("bad_") + name);
+    std::ofstream(corrupt, std::ios::binary) << bad;
+    auto rc = loadImage(corrupt);
+    EXPECT_FALSE(rc) << name << " with flipped bytes loaded";
+  }
+  EXPECT_EQ(readExrFrame(path("nope.exr")).error().code, ErrorCode::FileNotFound);
+  EXPECT_EQ(readExrFrame(path("garbage.png")).error().code, ErrorCode::ParseError);
+}
+
+TEST_F(ImageIo, WritesAreAtomicAndLeaveNoTemporaries) {
+  const Image img = randomImage(4, 4, 1, 3);
+  ASSERT_TRUE(writePng16(path("a.png"), img, false));
+  ASSERT_TRUE(writePng8(path("b.png"), img, false));
+  EXPECT_EQ(listing(), (std::vector<std::string>{"a.png", "b.png"}));
+
+  // Destination folder missing: IoError, nothing created.
+  auto r = writePng16(path("missing/c.png"), img, false);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::IoError);
+  EXPECT_EQ(listing(), (std::vector<std::string>{"a.png", "b.png"}));
+
+  // The final rename fails (destination is a folder): the temporary must be removed and the
+  // folder left as it was.
+  fs::create_directory(path("adir"));
+  auto r2 = writePng16(path("adir"), img, false);
+  ASSERT_FALSE(r2);
+  EXPECT_EQ(r2.error().code, ErrorCode::IoError);
+  ExrFrame f;
+  f.width = f.height = 4;
+  f.channels = {{"R", std::vector<float>(16)}};
+  EXPECT_FALSE(writeExrFrame(path("adir"), f));
+  EXPECT_EQ(listing(), (std::vector<std::string>{"a.png", "adir", "b.png"}));
+  EXPECT_TRUE(fs::is_directory(path("adir")));
+
+  // Unwritable folder (only meaningful when not running as root, which ignores permissions).
+  if (::geteuid() != 0) {
+    fs::create_directory(path("ro"));
+    fs::permissions(path("ro"), fs::perms::owner_read | fs::perms::owner_exec);
+    auto r3 = writePng16(path("ro/d.png"), img, false);
+    ASSERT_FALSE(r3);
+    EXPECT_EQ(r3.error().code, ErrorCode::IoError);
+    fs::permissions(path("ro"), fs::perms::owner_all);
+    EXPECT_TRUE(fs::is_empty(path("ro")));
+  }
+
+  // Overwriting replaces the whole file.
+  const Image other = Image::filled(2, 2, 1, 1.0f);
+  ASSERT_TRUE(writePng16(path("a.png"), other, false));
+  auto back = loadImage(path("a.png"));
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->width, 2u);
+  EXPECT_EQ(listing(), (std::vector<std::string>{"a.png", "adir", "b.png"}));
+}
