@@ -220,6 +220,14 @@ Result<GraphicsPipeline> GraphicsPipeline::create(const VulkanContext& ctx, cons
   stages[1].stage = VK_SHADER_STAGE_FRAGMENT_BIT;
   stages[1].module = *fs;
   stages[1].pName = "main";
+  std::vector<VkSpecializationMapEntry> entries;
+  std::vector<uint32_t> values;
+  for (uint32_t i = 0; i < info.specialization.size(); ++i) {
+    entries.push_back({info.specialization[i].id, i * 4u, 4});
+    values.push_back(info.specialization[i].value);
+  }
+  const VkSpecializationInfo si{static_cast<uint32_t>(entries.size()), entries.data(), values.size() * 4, values.data()};
+  if (!entries.empty()) stages[0].pSpecializationInfo = stages[1].pSpecializationInfo = &si;
   VkPipelineVertexInputStateCreateInfo vi{VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO};
   vi.vertexBindingDescriptionCount = static_cast<uint32_t>(info.vertexBindings.size());
   vi.pVertexBindingDescriptions = info.vertexBindings.data();

@@ -85,6 +85,7 @@ struct GraphicsPipelineInfo {
   VkCompareOp depthCompare = VK_COMPARE_OP_LESS;
   uint32_t pushConstantBytes = 0;  ///< visible to vertex and fragment stages
   std::span<const VkDescriptorType> fragmentBindings;  ///< set 0, fragment stage
+  std::span<const SpecConstant> specialization;        ///< applied to both stages
 };
 
 /// A raster pipeline with its layout, move-only.
