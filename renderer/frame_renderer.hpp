@@ -1,0 +1,81 @@
+#pragma once
+/// @file frame_renderer.hpp
+/// The whole frame of the module as one object: G-buffer raster, descriptor chain (with the
+/// LOD blend when enabled), relief lookup and the shading styles, compiled into one render
+/// graph for a configuration (size, σ or scales, styles, exported channels) and recorded
+/// for each frame. Used by the frame dumper and the benchmark harness; hosts with their own
+/// frame use the passes directly.
+///
+/// Exported channels are those of SPEC.md section 11 (`N.X`, `mask`, `k1s`, `S.X`,
+/// `cel.R`, ...). Only the images behind requested channels are kept alive and read back;
+/// the rest are transient (aliased) or culled.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/descriptor/params.hpp"
+#include "engine/graph/compiled_graph.hpp"
+#include "engine/image/exr_writer.hpp"
+#include "engine/image/image.hpp"
+#include "engine/mesh/mesh.hpp"
+#include "engine/scene/camera.hpp"
+#include "engine/styles/style_params.hpp"
+
+namespace ar {
+
+/// Every channel name of SPEC.md section 11 for the given styles, in a stable order.
+std::vector<std::string> allChannelNames(const std::vector<Style>& styles);
+
+/// A frame's configuration: what is computed and what is read back.
+struct FrameConfig {
+  uint32_t width = 1280;
+  uint32_t height = 720;
+  DescriptorParams descriptor{};
+  StyleParams style{};
+  std::vector<Style> styles = allStyles();
+  std::vector<std::string> channels;  ///< SPEC.md section 11 names to read back; empty = all
+  bool poisonImages = false;          ///< NaN-fill graph images before first use (tests)
+  bool timestamps = true;
+};
+
+/// What one frame gives back.
+struct RenderedFrame {
+  uint32_t width = 0, height = 0;
+  std::vector<ExrChannel> channels;            ///< the requested channels, planar float32
+  std::vector<std::pair<Style, Image>> styles; ///< each rendered style as linear RGB
+  std::vector<PassTiming> timings;             ///< per pass, GPU time
+  double gpuMilliseconds = 0.0;                ///< sum of the pass timings
+};
+
+class FrameRenderer {
+public:
+  /// Validates the configuration (parameters, sizes against the device's limits and
+  /// memory), uploads the mesh and compiles the frame graph. `sigmaMap` is required for
+  /// LodMode::Map (a one-channel image of σ values, resized to the frame when it differs).
+  static Result<std::unique_ptr<FrameRenderer>> create(const VulkanContext& ctx, const Mesh& mesh,
+                                                       const FrameConfig& config, const Image* sigmaMap = nullptr);
+  ~FrameRenderer();
+
+  /// Record-time state.
+  void setCamera(const Camera& camera);
+  /// Changes parameters that need no new graph (α, αL, γ, β, ε, focus, light, colours...).
+  Result<void> setParams(const DescriptorParams& descriptor, const StyleParams& style);
+
+  /// Records the graph into a command buffer the caller owns (engine use).
+  void record(VkCommandBuffer cmd);
+  /// Standalone: records, submits, waits and reads the requested channels back.
+  Result<RenderedFrame> render();
+
+  const FrameConfig& config() const { return config_; }
+  const CompiledGraph& graph() const { return *graph_; }
+
+private:
+  struct Impl;
+  FrameRenderer() = default;
+  FrameConfig config_;
+  std::unique_ptr<Impl> impl_;
+  std::unique_ptr<CompiledGraph> graph_;
+};
+
+} // namespace ar
