@@ -45,7 +45,8 @@ add_subdirectory(glsl)
 
 file(GLOB_RECURSE AR_LIBRARY_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/engine/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/passes/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/passes/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/renderer/*.cpp)
 
 add_library(apparent_relief STATIC ${AR_LIBRARY_SOURCES} ${AR_SHADER_SOURCES})
 add_dependencies(apparent_relief ar_shaders)

@@ -1,5 +1,39 @@
+# Three targets:
+#  - ar-microbench: the Google Benchmark micro-benchmarks, one benchmarks/*_bench.cpp file each;
+#  - ar_opencv_peer + ar_bench_tests: the OpenCV CPU peer of SPEC.md sections 3-8 and its tests
+#    against the double reference of tests/support;
+#  - ar-bench: the harness (benchmarks/ar_bench_main.cpp + benchmarks/harness/*.cpp) that times
+#    whole frames, the module's passes and the peer on the same G-buffer.
 find_package(benchmark REQUIRED CONFIG)
-file(GLOB AR_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
-add_executable(ar-bench ${AR_BENCH_SOURCES})
-target_link_libraries(ar-bench PRIVATE apparent_relief benchmark::benchmark CLI11::CLI11)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc)
+
+file(GLOB AR_MICROBENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+if(AR_MICROBENCH_SOURCES)
+  add_executable(ar-microbench ${AR_MICROBENCH_SOURCES})
+  target_link_libraries(ar-microbench PRIVATE apparent_relief benchmark::benchmark benchmark::benchmark_main)
+  target_compile_options(ar-microbench PRIVATE ${AR_WARNINGS})
+endif()
+
+add_library(ar_opencv_peer STATIC ${CMAKE_CURRENT_SOURCE_DIR}/opencv_peer/opencv_peer.cpp)
+target_include_directories(ar_opencv_peer SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(ar_opencv_peer PUBLIC apparent_relief ${OpenCV_LIBS})
+# -fno-math-errno lets the per-pixel loops vectorize std::sqrt; nothing reads errno.
+target_compile_options(ar_opencv_peer PRIVATE ${AR_WARNINGS} -fno-math-errno)
+
+file(GLOB AR_HARNESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/harness/*.cpp)
+add_executable(ar-bench ${CMAKE_CURRENT_SOURCE_DIR}/ar_bench_main.cpp ${AR_HARNESS_SOURCES})
+target_link_libraries(ar-bench PRIVATE apparent_relief ar_opencv_peer CLI11::CLI11)
 target_compile_options(ar-bench PRIVATE ${AR_WARNINGS})
+target_compile_definitions(ar-bench PRIVATE AR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+if(AR_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_executable(ar_bench_tests
+    ${CMAKE_CURRENT_SOURCE_DIR}/opencv_peer/test_opencv_peer.cpp
+    ${CMAKE_SOURCE_DIR}/tests/support/reference.cpp
+    ${CMAKE_SOURCE_DIR}/tests/support/random_gbuffer.cpp)
+  target_link_libraries(ar_bench_tests PRIVATE ar_opencv_peer GTest::gtest GTest::gtest_main)
+  target_compile_options(ar_bench_tests PRIVATE ${AR_WARNINGS})
+  gtest_discover_tests(ar_bench_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
+endif()

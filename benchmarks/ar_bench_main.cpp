@@ -1,11 +1,296 @@
-// ar-bench: the benchmark harness. Benchmarks register themselves with Google Benchmark in
-// the other files of this folder.
-#include <benchmark/benchmark.h>
+// ar-bench: the benchmark harness. Times whole frames of the module (per-pass GPU time from
+// the render graph's timestamps, whole-frame GPU and host time) over a matrix of resolution,
+// σ, LOD, mesh and style, next to the OpenCV peer (benchmarks/opencv_peer) on the module's own
+// G-buffer, plus the curvature precompute against vertex count. Writes JSON (--json) and
+// Markdown (stdout or --markdown).
+//
+//   ar-bench --quick --json quick.json          # < 2 min on lavapipe
+//   ar-bench --json full.json --markdown full.md  # the full matrix (slow on lavapipe at 4K)
+//   ar-bench --resolutions 1920x1080 --sigmas 2,4 --lod off --meshes bunny --styles cel,minimal
+//
+// The micro-benchmarks (Google Benchmark) are the separate executable ar-microbench.
+#include <CLI/CLI.hpp>
+
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <fstream>
+#include <iostream>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "benchmarks/harness/bench_report.hpp"
+#include "benchmarks/harness/bench_run.hpp"
+#include "engine/vk/context.hpp"
+
+namespace {
+
+using namespace ar;
+using namespace ar::bench;
+
+struct Resolution {
+  uint32_t w, h;
+};
+
+// A 'lod' entry: 0 = off, M ≥ 2 = LOD with M scales.
+Result<int> parseLod(const std::string& s) {
+  if (s == "off") return 0;
+  try {
+    size_t used = 0;
+    const int m = std::stoi(s, &used);
+    if (used == s.size() && m >= 2 && m <= 8) return m;
+  } catch (const std::exception&) {
+  }
+  return makeError(ErrorCode::InvalidArgument, "--lod: '" + s + "' is neither 'off' nor a scale count in [2, 8]");
+}
+
+Result<Resolution> parseResolution(const std::string& s) {
+  unsigned w = 0, h = 0;
+  char tail = 0;
+  if (std::sscanf(s.c_str(), "%ux%u%c", &w, &h, &tail) != 2 || w == 0 || h == 0 || w > 16384 || h > 16384)
+    return makeError(ErrorCode::InvalidArgument, "--resolutions: '" + s + "' is not WIDTHxHEIGHT with sides in [1, 16384]");
+  return Resolution{w, h};
+}
+
+std::string utcNow() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+void fail(const std::string& message) { std::cerr << "ar-bench: error: " << message << "\n"; }
+
+bool writeFile(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << text;
+  out.close();
+  return static_cast<bool>(out);
+}
+
+} // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  benchmark::RunSpecifiedBenchmarks();
-  benchmark::Shutdown();
-  return 0;
+  CLI::App app{"ar-bench: times the Apparent Relief module against an OpenCV CPU peer"};
+  bool quick = false, noPeer = false, noCurvature = false;
+  std::string jsonPath, markdownPath, device;
+  std::string dataDir = std::string(AR_SOURCE_DIR) + "/../shared/data";
+  int repeats = -1, warmup = -1, curvatureRepeats = -1;
+  std::vector<std::string> resolutions, lods, meshes, styles;
+  std::vector<float> sigmas;
+  app.add_flag("--quick", quick, "Small matrix: 1280x720 and 1920x1080, sigma 1,2,4,8, LOD off/4, one mesh, one style, 3 repeats");
+  app.add_option("--json", jsonPath, "Write every figure as JSON to this file");
+  app.add_option("--markdown", markdownPath, "Write the Markdown tables to this file instead of stdout");
+  app.add_option("--data", dataDir, "Shared data folder (meshes/stanford-bunny.obj for 'bunny')");
+  app.add_option("--device", device, "Substring of the Vulkan device name to use");
+  app.add_option("--repeats", repeats, "Timed frames per configuration")->check(CLI::Range(1, 1000));
+  app.add_option("--warmup", warmup, "Untimed frames first (shader compilation)")->check(CLI::Range(0, 100));
+  app.add_option("--curvature-repeats", curvatureRepeats, "Repeats of the curvature precompute")->check(CLI::Range(1, 1000));
+  app.add_option("--resolutions", resolutions, "WIDTHxHEIGHT list")->delimiter(',');
+  app.add_option("--sigmas", sigmas, "sigma list (pixels), each in [0.5, 64]")->delimiter(',')->check(CLI::Range(0.5f, 64.0f));
+  app.add_option("--lod", lods, "'off' and/or LOD scale counts (focus mode, sigma 1..8)")->delimiter(',');
+  app.add_option("--meshes", meshes, "Mesh list: scene-10k, scene-60k, scene-250k, scene-1m, bunny, or file paths")->delimiter(',');
+  app.add_option("--styles", styles, "Style list: cel, cartoon, minimal, exaggerated, descriptor")->delimiter(',');
+  app.add_flag("--no-peer", noPeer, "Do not run the OpenCV peer");
+  app.add_flag("--no-curvature", noCurvature, "Do not time the curvature precompute");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    fail(e.what());
+    return 2;
+  }
+
+  const bool custom = !resolutions.empty() || !sigmas.empty() || !lods.empty() || !meshes.empty() || !styles.empty();
+  const std::string preset = custom ? "custom" : (quick ? "quick" : "full");
+  RunSettings settings;
+  settings.warmup = warmup >= 0 ? warmup : (quick ? 1 : 2);
+  settings.repeats = repeats > 0 ? repeats : (quick ? 3 : 5);
+  settings.peer = !noPeer;
+  const int curvReps = curvatureRepeats > 0 ? curvatureRepeats : settings.repeats;
+
+  // --- The matrix ------------------------------------------------------------------------
+  struct Axis {
+    std::vector<Resolution> res;
+    std::vector<float> sigmas;
+    std::vector<int> lods;
+    std::vector<std::string> meshes;
+    std::vector<Style> styles;
+  };
+  auto parseAxis = [&](Axis& a) -> Result<void> {
+    for (const std::string& r : resolutions) {
+      auto p = parseResolution(r);
+      if (!p) return p.error();
+      a.res.push_back(*p);
+    }
+    if (!sigmas.empty()) a.sigmas = sigmas;
+    for (const std::string& l : lods) {
+      auto p = parseLod(l);
+      if (!p) return p.error();
+      a.lods.push_back(*p);
+    }
+    if (!meshes.empty()) a.meshes = meshes;
+    for (const std::string& s : styles) {
+      auto p = parseStyle(s);
+      if (!p) return makeError(ErrorCode::InvalidArgument, "--styles: " + p.error().message);
+      a.styles.push_back(*p);
+    }
+    return {};
+  };
+  // Quick defaults are also the defaults of the axes a custom run leaves out.
+  const Axis quickAxis{{{1280, 720}, {1920, 1080}}, {1, 2, 4, 8}, {0, 4}, {"scene-60k"}, {Style::Cel}};
+  std::vector<Axis> sweeps;
+  if (custom) {
+    Axis a;
+    if (auto r = parseAxis(a); !r) {
+      fail(r.error().message);
+      return 2;
+    }
+    if (a.res.empty()) a.res = quickAxis.res;
+    if (a.sigmas.empty()) a.sigmas = quickAxis.sigmas;
+    if (a.lods.empty()) a.lods = quickAxis.lods;
+    if (a.meshes.empty()) a.meshes = quickAxis.meshes;
+    if (a.styles.empty()) a.styles = quickAxis.styles;
+    sweeps.push_back(a);
+  } else if (quick) {
+    sweeps.push_back(quickAxis);
+  } else {
+    // Full: every resolution × σ × LOD on the 60k scene; every mesh and every style at
+    // 1920×1080, σ = 2.
+    sweeps.push_back({{{1280, 720}, {1920, 1080}, {3840, 2160}}, {1, 2, 4, 8}, {0, 4}, {"scene-60k"}, {Style::Cel}});
+    sweeps.push_back({{{1920, 1080}}, {2}, {0}, {"scene-10k", "scene-250k", "scene-1m", "bunny"}, {Style::Cel}});
+    sweeps.push_back({{{1920, 1080}}, {2}, {0}, {"scene-60k"}, {Style::Cartoon, Style::Minimal, Style::Exaggerated, Style::Descriptor}});
+  }
+
+  // Meshes, in first-use order, validated before anything runs.
+  std::vector<MeshSpec> meshSpecs;
+  for (const Axis& a : sweeps)
+    for (const std::string& name : a.meshes) {
+      auto spec = parseMeshSpec(name, dataDir);
+      if (!spec) {
+        fail(spec.error().message);
+        return 2;
+      }
+      bool seen = false;
+      for (const MeshSpec& s : meshSpecs) seen = seen || s.name == spec->name;
+      if (!seen) meshSpecs.push_back(*spec);
+    }
+
+  std::ostringstream cmd;
+  for (int i = 0; i < argc; ++i) cmd << (i ? " " : "") << argv[i];
+  BenchReport report;
+  report.command = cmd.str();
+  report.date = utcNow();
+  report.preset = preset;
+  report.settings = settings;
+  const auto start = std::chrono::steady_clock::now();
+
+  // Timing runs without the validation layer: it would dominate every figure.
+  StandaloneOptions so;
+  so.validation = false;
+  so.deviceName = device;
+  auto ctx = VulkanContext::createStandalone(so);
+  if (!ctx) {
+    fail(ctx.error().describe());
+    return 3;
+  }
+  report.machine = queryMachine(**ctx);
+  std::cerr << "ar-bench: " << preset << " on " << report.machine.deviceName << " (" << report.machine.driverInfo
+            << "), CPU " << report.machine.cpuModel << "\n";
+
+  int failures = 0;
+  for (const MeshSpec& spec : meshSpecs) {
+    auto geometry = buildGeometry(spec);
+    if (!geometry) {
+      std::cerr << "ar-bench: skipping mesh '" << spec.name << "': " << geometry.error().message << "\n";
+      report.skipped.push_back({"mesh " + spec.name, geometry.error().message});
+      continue;
+    }
+    if (!noCurvature) {
+      std::cerr << "ar-bench: curvature of " << spec.name << " (" << geometry->vertexCount() << " vertices)\n";
+      auto c = benchCurvature(spec.name, *geometry, curvReps);
+      if (c)
+        report.curvature.push_back(std::move(*c));
+      else {
+        report.skipped.push_back({"curvature of " + spec.name, c.error().describe()});
+        ++failures;
+      }
+    }
+    bool exaggerated = false;
+    for (const Axis& a : sweeps)
+      for (Style s : a.styles) exaggerated = exaggerated || s == Style::Exaggerated;
+    Mesh mesh = std::move(*geometry);
+    if (auto r = prepareForFrames(mesh, exaggerated ? static_cast<int>(StyleParams{}.levels) : 0); !r) {
+      std::cerr << "ar-bench: skipping mesh '" << spec.name << "': " << r.error().describe() << "\n";
+      report.skipped.push_back({"mesh " + spec.name, r.error().describe()});
+      ++failures;
+      continue;
+    }
+
+    for (const Axis& a : sweeps) {
+      bool uses = false;
+      for (const std::string& n : a.meshes) uses = uses || n == spec.name;
+      if (!uses) continue;
+      for (Style style : a.styles)
+        for (const Resolution& res : a.res)
+          for (int lod : a.lods)
+            for (size_t si = 0; si < (lod == 0 ? a.sigmas.size() : 1); ++si) {
+              FrameCase c;
+              c.mesh = spec.name;
+              c.width = res.w;
+              c.height = res.h;
+              c.style = style;
+              c.params.alphaMode = AlphaMode::Fixed;
+              c.params.alpha = mesh.autoAlpha;  // SPEC's `auto`, resolved once per mesh
+              if (lod == 0) {
+                c.params.sigma = a.sigmas[si];
+              } else {
+                // Figure 5's use: fine scale at a focus point (the image centre), coarse
+                // at half the image height from it.
+                c.params.lod = LodMode::Focus;
+                c.params.scales = lod;
+                c.params.sigmaMin = 1.0f;
+                c.params.sigmaMax = 8.0f;
+                c.params.focusX = 0.5f * static_cast<float>(res.w);
+                c.params.focusY = 0.5f * static_cast<float>(res.h);
+                c.params.focusRadius = 0.5f * static_cast<float>(res.h);
+              }
+              std::cerr << "ar-bench: " << spec.name << " " << res.w << "x" << res.h << " " << c.scalesLabel() << " "
+                        << styleName(style) << "\n";
+              auto f = benchFrame(**ctx, mesh, c, settings);
+              if (!f) {
+                const std::string what = spec.name + " " + std::to_string(res.w) + "x" + std::to_string(res.h) + " " +
+                                         c.scalesLabel() + " " + styleName(style);
+                std::cerr << "ar-bench: failed: " << what << ": " << f.error().describe() << "\n";
+                report.skipped.push_back({what, f.error().describe()});
+                ++failures;
+                continue;
+              }
+              report.frames.push_back(std::move(*f));
+            }
+    }
+  }
+  report.totalSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+  const std::string md = toMarkdown(report);
+  if (!markdownPath.empty()) {
+    if (!writeFile(markdownPath, md)) {
+      fail("cannot write " + markdownPath);
+      return 4;
+    }
+  } else {
+    std::cout << md;
+  }
+  if (!jsonPath.empty() && !writeFile(jsonPath, toJson(report))) {
+    fail("cannot write " + jsonPath);
+    return 4;
+  }
+  std::cerr << "ar-bench: done in " << report.totalSeconds << " s"
+            << (failures ? ", " + std::to_string(failures) + " failed row(s)" : std::string()) << "\n";
+  return failures ? 1 : 0;
 }

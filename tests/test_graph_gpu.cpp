@@ -180,9 +180,9 @@ TEST_F(GpuTest, ImportedImagesAreLeftInThePromisedLayout) {
   const uint32_t W = 20, H = 12;
   // Host-owned input (filled by the host, left in GENERAL after a copy) and a host-owned
   // output poisoned with NaN so that an unwritten pixel fails.
-  auto in = Image::create(ctx(), {VK_FORMAT_R32_SFLOAT, W, H, VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+  auto in = DeviceImage::create(ctx(), {VK_FORMAT_R32_SFLOAT, W, H, VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
                                                                 VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_SAMPLED_BIT});
-  auto outImg = Image::create(ctx(), {VK_FORMAT_R32_SFLOAT, W, H, VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
+  auto outImg = DeviceImage::create(ctx(), {VK_FORMAT_R32_SFLOAT, W, H, VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT |
                                                                     VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_SAMPLED_BIT});
   AR_ASSERT_OK(in);
   AR_ASSERT_OK(outImg);

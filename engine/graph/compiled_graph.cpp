@@ -36,7 +36,7 @@ Result<std::unique_ptr<CompiledGraph>> CompiledGraph::compile(const VulkanContex
     VkImageUsageFlags usage = usageOnly->usage[i];
     if (options.poisonImages && !isDepthFormat(decls[i].desc.format)) usage |= VK_IMAGE_USAGE_TRANSFER_DST_BIT;
     ImageCreateInfo ci{decls[i].desc.format, g.imageWidth({i}), g.imageHeight({i}), usage};
-    auto img = Image::create(ctx, ci, /*allocate=*/decls[i].output);
+    auto img = DeviceImage::create(ctx, ci, /*allocate=*/decls[i].output);
     if (!img) return Error{img.error().code, "image '" + decls[i].name + "': " + img.error().message, img.error().vkResult};
     cg->images_[i] = std::move(*img);
   }

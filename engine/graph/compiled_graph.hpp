@@ -94,7 +94,7 @@ private:
   RenderGraph graph_;
   GraphPlan plan_;
   CompileOptions options_;
-  std::vector<Image> images_;                // per declared image; empty for imported ones
+  std::vector<DeviceImage> images_;                // per declared image; empty for imported ones
   std::vector<VkDeviceMemory> blockMemory_;  // transient blocks
   VkQueryPool queryPool_ = VK_NULL_HANDLE;
   bool recorded_ = false;

@@ -5,12 +5,24 @@
 /// normal estimators; every float in it is finite once `ar::prepareMesh` has succeeded.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 namespace ar {
+
+/// A perspective camera read from the input file (glTF's first camera reached from the
+/// scene), so that a renderer can show the mesh as its author framed it.
+struct MeshCamera {
+  std::string name;
+  glm::mat4 view{1.0f};   ///< world -> camera (the inverse of the camera node's world matrix)
+  float yfov = 0.0f;      ///< vertical field of view, radians
+  float znear = 0.0f;     ///< near plane distance (> 0)
+  float zfar = 0.0f;      ///< far plane distance; 0 = infinite (glTF's convention)
+  float aspect = 0.0f;    ///< width / height; 0 = not given (use the viewport's)
+};
 
 /// What an importer or the curvature stage repaired, dropped or warned about.
 struct MeshReport {
@@ -23,6 +35,9 @@ struct MeshReport {
   uint32_t boundaryEdges = 0;         ///< edges with one face (open boundary)
   uint32_t skippedPrimitives = 0;     ///< glTF primitives that are not triangles
   uint32_t computedNormals = 0;       ///< 1 when normals were computed rather than read
+  uint32_t nonManifoldVertices = 0;   ///< vertices whose faces form more than one fan
+  uint32_t nonFiniteVertices = 0;     ///< vertices with NaN/Inf coordinates (moved, unreferenced)
+  uint32_t repairedNormals = 0;       ///< supplied normals that were zero/NaN and got recomputed
   std::vector<std::string> warnings;  ///< one human-readable line per issue found
 };
 
@@ -47,6 +62,8 @@ struct Mesh {
   float featureSize = 0.0f;           ///< median edge length (SPEC.md section 10)
   float autoAlpha = 0.0f;             ///< 90th percentile of max(|k1|,|k2|) (SPEC.md section 3)
   glm::vec3 boundsMin{0.0f}, boundsMax{0.0f};
+
+  std::optional<MeshCamera> camera;   ///< the file's first camera, when it has one (glTF)
 
   MeshReport report;
 

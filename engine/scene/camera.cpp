@@ -42,4 +42,44 @@ Result<Camera> orbitCamera(const glm::vec3& center, float radius, float aspect, 
   return c;
 }
 
+Result<Camera> orbitCameraFit(const std::vector<glm::vec3>& points, float aspect, const OrbitParams& o) {
+  if (points.empty()) return makeError(ErrorCode::InvalidMesh, "cannot frame an empty mesh");
+  glm::vec3 lo(points[0]), hi(points[0]);
+  for (const glm::vec3& p : points) {
+    lo = glm::min(lo, p);
+    hi = glm::max(hi, p);
+  }
+  const glm::vec3 center = 0.5f * (lo + hi);
+  const float radius = 0.5f * glm::length(hi - lo);
+  auto cam = orbitCamera(center, radius, aspect, o);
+  if (!cam || o.distance > 0.0f) return cam;
+  // Camera basis from the sphere framing; solve the distance per point.
+  const glm::mat3 rot(cam->view);
+  const glm::vec3 right(rot[0][0], rot[1][0], rot[2][0]);
+  const glm::vec3 up(rot[0][1], rot[1][1], rot[2][1]);
+  const glm::vec3 back(rot[0][2], rot[1][2], rot[2][2]);  // from the centre towards the camera
+  const float tanY = std::tan(0.5f * cam->fovY) * 0.95f, tanX = tanY * aspect;
+  const size_t stride = std::max<size_t>(1, points.size() / 200000);
+  float distance = 0.0f, nearest = 1e30f, farthest = 0.0f;
+  for (size_t i = 0; i < points.size(); i += stride) {
+    const glm::vec3 q = points[i] - center;
+    distance = std::max(distance, glm::dot(q, back) + std::max(std::abs(glm::dot(q, right)) / tanX,
+                                                                std::abs(glm::dot(q, up)) / tanY));
+  }
+  if (!(distance > 0.0f)) return cam;
+  for (size_t i = 0; i < points.size(); i += stride) {
+    const float depth = distance - glm::dot(points[i] - center, back);
+    nearest = std::min(nearest, depth);
+    farthest = std::max(farthest, depth);
+  }
+  OrbitParams fit = o;
+  fit.distance = distance;
+  auto c = orbitCamera(center, radius, aspect, fit);
+  if (!c) return c;
+  c->zNear = std::max(nearest * 0.9f, distance * 1e-3f);
+  c->zFar = farthest * 1.1f + 1e-6f;
+  c->projection = perspectiveVulkan(c->fovY, aspect, c->zNear, c->zFar);
+  return c;
+}
+
 } // namespace ar

@@ -24,8 +24,10 @@ float terrainHeight(float x, float z) {
   return h;
 }
 
+// A (u, v) grid of quads split into triangles. With `poles`, the first and last rows are
+// points (a sphere's poles), so their degenerate half of each quad is left out.
 void appendGrid(Mesh& m, int nu, int nv, bool wrapU, bool wrapV,
-                const std::function<glm::vec3(float, float)>& surface) {
+                const std::function<glm::vec3(float, float)>& surface, bool poles = false) {
   const uint32_t base = static_cast<uint32_t>(m.positions.size());
   const int cu = wrapU ? nu : nu + 1, cv = wrapV ? nv : nv + 1;
   for (int j = 0; j < cv; ++j)
@@ -34,7 +36,8 @@ void appendGrid(Mesh& m, int nu, int nv, bool wrapU, bool wrapV,
   for (int j = 0; j < nv; ++j)
     for (int i = 0; i < nu; ++i) {
       const uint32_t a = id(i, j), b = id(i + 1, j), c = id(i + 1, j + 1), d = id(i, j + 1);
-      m.indices.insert(m.indices.end(), {a, b, c, a, c, d});
+      if (!(poles && j == 0)) m.indices.insert(m.indices.end(), {a, b, c});
+      if (!(poles && j == nv - 1)) m.indices.insert(m.indices.end(), {a, c, d});
     }
 }
 
@@ -59,7 +62,7 @@ Mesh defaultSceneGeometry(float detail) {
     // the curvature stage welds.
     const float th = kPi * v, ph = 2.0f * kPi * u;
     return sc + sr * glm::vec3(std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph));
-  });
+  }, /*poles=*/true);
   // Torus standing upright behind the tile's centre, its hole facing the camera.
   const glm::vec3 tc(0.0f, 0.95f, -1.4f);
   const float R = 0.6f, r = 0.22f;

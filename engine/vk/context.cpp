@@ -187,7 +187,9 @@ Result<std::unique_ptr<VulkanContext>> VulkanContext::createStandalone(const Sta
     if (options.synchronizationValidation) messengerInfo.pNext = &features;
   }
   VkInstance instance = VK_NULL_HANDLE;
-  AR_VK(vkCreateInstance(&ici, nullptr, &instance));
+  if (const VkResult r = vkCreateInstance(&ici, nullptr, &instance); r != VK_SUCCESS)
+    return makeError(ErrorCode::UnsupportedDevice,
+                     "cannot create a Vulkan 1.3 instance: no usable Vulkan driver (install mesa-vulkan-drivers for lavapipe)", r);
   ctx->instance_ = instance;
   ctx->ownsInstance_ = true;
   ctx->destroyInstance_ = loadInstanceFn<PFN_vkDestroyInstance>(vkGetInstanceProcAddr, instance, "vkDestroyInstance");

@@ -79,7 +79,7 @@ void Buffer::invalidate() const {
   ctx_->vk().vkInvalidateMappedMemoryRanges(ctx_->device(), 1, &r);
 }
 
-Image& Image::operator=(Image&& o) noexcept {
+DeviceImage& DeviceImage::operator=(DeviceImage&& o) noexcept {
   if (this != &o) {
     reset();
     ctx_ = std::exchange(o.ctx_, nullptr);
@@ -91,7 +91,7 @@ Image& Image::operator=(Image&& o) noexcept {
   return *this;
 }
 
-void Image::reset() {
+void DeviceImage::reset() {
   if (!ctx_) return;
   const auto& vk = ctx_->vk();
   if (view_) vk.vkDestroyImageView(ctx_->device(), view_, nullptr);
@@ -103,14 +103,14 @@ void Image::reset() {
   memory_ = {};
 }
 
-Result<Image> Image::create(const VulkanContext& ctx, const ImageCreateInfo& info, bool allocate) {
+Result<DeviceImage> DeviceImage::create(const VulkanContext& ctx, const ImageCreateInfo& info, bool allocate) {
   if (info.width == 0 || info.height == 0)
     return makeError(ErrorCode::InvalidArgument, "image of size " + std::to_string(info.width) + "x" + std::to_string(info.height));
   const uint32_t maxDim = ctx.properties().limits.maxImageDimension2D;
   if (info.width > maxDim || info.height > maxDim)
     return makeError(ErrorCode::OutOfMemory, "image of " + std::to_string(info.width) + "x" + std::to_string(info.height) +
                                                  " exceeds the device limit of " + std::to_string(maxDim) + " per side");
-  Image img;
+  DeviceImage img;
   img.ctx_ = &ctx;
   img.info_ = info;
   VkImageCreateInfo ici{VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO};
@@ -134,13 +134,13 @@ Result<Image> Image::create(const VulkanContext& ctx, const ImageCreateInfo& inf
   return img;
 }
 
-VkMemoryRequirements Image::memoryRequirements() const {
+VkMemoryRequirements DeviceImage::memoryRequirements() const {
   VkMemoryRequirements req{};
   ctx_->vk().vkGetImageMemoryRequirements(ctx_->device(), image_, &req);
   return req;
 }
 
-Result<void> Image::bind(VkDeviceMemory memory, VkDeviceSize offset) {
+Result<void> DeviceImage::bind(VkDeviceMemory memory, VkDeviceSize offset) {
   AR_VK(ctx_->vk().vkBindImageMemory(ctx_->device(), image_, memory, offset));
   auto view = createImageView(*ctx_, image_, info_.format);
   if (!view) return view.error();

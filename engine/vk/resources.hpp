@@ -57,18 +57,18 @@ struct ImageCreateInfo {
 };
 
 /// A 2-D VkImage with a view and, unless it is placed by a render graph, its own memory.
-class Image {
+class DeviceImage {
 public:
-  Image() = default;
-  Image(Image&& o) noexcept { *this = std::move(o); }
-  Image& operator=(Image&& o) noexcept;
-  Image(const Image&) = delete;
-  Image& operator=(const Image&) = delete;
-  ~Image() { reset(); }
+  DeviceImage() = default;
+  DeviceImage(DeviceImage&& o) noexcept { *this = std::move(o); }
+  DeviceImage& operator=(DeviceImage&& o) noexcept;
+  DeviceImage(const DeviceImage&) = delete;
+  DeviceImage& operator=(const DeviceImage&) = delete;
+  ~DeviceImage() { reset(); }
 
   /// Creates the image; with `allocate` it also allocates dedicated memory, binds it and
   /// creates the view. Without, call bind() once memory is placed.
-  static Result<Image> create(const VulkanContext& ctx, const ImageCreateInfo& info, bool allocate = true);
+  static Result<DeviceImage> create(const VulkanContext& ctx, const ImageCreateInfo& info, bool allocate = true);
   /// Binds to externally owned memory (a render graph block) and creates the view.
   Result<void> bind(VkDeviceMemory memory, VkDeviceSize offset);
   VkMemoryRequirements memoryRequirements() const;

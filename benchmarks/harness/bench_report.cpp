@@ -1,0 +1,212 @@
+#include "benchmarks/harness/bench_report.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <sstream>
+
+namespace ar::bench {
+namespace {
+
+std::string escape(const std::string& s) {
+  std::string o;
+  for (char ch : s) {
+    const unsigned char c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      o += '\\';
+      o += ch;
+    } else if (c < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      o += buf;
+    } else {
+      o += ch;
+    }
+  }
+  return o;
+}
+
+std::string num(double v) {
+  if (!std::isfinite(v)) return "null";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.6g", v);
+  return buf;
+}
+
+// Built by appending: GCC 12's -Wrestrict misfires on `"literal" + std::string`.
+std::string str(const std::string& s) {
+  std::string o(1, '"');
+  o.append(escape(s)).append(1, '"');
+  return o;
+}
+
+std::string summaryJson(const Summary& s) {
+  return "{\"n\": " + std::to_string(s.n) + ", \"median\": " + num(s.median) + ", \"min\": " + num(s.min) +
+         ", \"max\": " + num(s.max) + ", \"q1\": " + num(s.q1) + ", \"q3\": " + num(s.q3) + ", \"mean\": " + num(s.mean) +
+         "}";
+}
+
+std::string fixed(double v, int digits) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+// "12.3 [11.9–13.0]": median with min–max.
+std::string spread(const Summary& s) {
+  const int d = s.median >= 100.0 ? 0 : 1;
+  return fixed(s.median, d) + " [" + fixed(s.min, d) + "–" + fixed(s.max, d) + "]";
+}
+
+std::string resolution(const FrameCase& c) { return std::to_string(c.width) + "×" + std::to_string(c.height); }
+
+} // namespace
+
+std::string toJson(const BenchReport& r) {
+  std::ostringstream o;
+  const MachineInfo& m = r.machine;
+  o << "{\n";
+  o << "  \"tool\": \"ar-bench\",\n";
+  o << "  \"version\": " << str(AR_VERSION_STRING) << ",\n";
+  o << "  \"command\": " << str(r.command) << ",\n";
+  o << "  \"date\": " << str(r.date) << ",\n";
+  o << "  \"preset\": " << str(r.preset) << ",\n";
+  o << "  \"warmup\": " << r.settings.warmup << ", \"repeats\": " << r.settings.repeats << ",\n";
+  o << "  \"total_seconds\": " << num(r.totalSeconds) << ",\n";
+  o << "  \"machine\": {\"cpu\": " << str(m.cpuModel) << ", \"cores\": " << m.cores
+    << ", \"opencv\": " << str(m.opencvVersion) << ", \"opencv_threads\": " << m.opencvThreads << ",\n";
+  o << "    \"device\": " << str(m.deviceName) << ", \"device_type\": " << str(m.deviceType)
+    << ", \"driver_name\": " << str(m.driverName) << ", \"driver_info\": " << str(m.driverInfo)
+    << ", \"driver_version\": " << str(m.driverVersion) << ", \"driver_version_raw\": " << m.driverVersionRaw
+    << ", \"vulkan_api\": " << str(m.apiVersion) << "},\n";
+
+  o << "  \"frames\": [";
+  for (size_t i = 0; i < r.frames.size(); ++i) {
+    const FrameResult& f = r.frames[i];
+    const DescriptorParams& p = f.config.params;
+    o << (i ? "," : "") << "\n    {\"mesh\": " << str(f.config.mesh) << ", \"triangles\": " << f.triangles
+      << ", \"width\": " << f.config.width << ", \"height\": " << f.config.height << ", \"style\": "
+      << str(styleName(f.config.style)) << ",\n     \"sigma\": " << num(p.sigma) << ", \"lod\": " << str(lodModeName(p.lod))
+      << ", \"scales\": " << (p.lod == LodMode::Off ? 1 : p.scales) << ", \"sigma_min\": " << num(p.sigmaMin)
+      << ", \"sigma_max\": " << num(p.sigmaMax) << ", \"alpha\": " << num(p.alpha) << ",\n";
+    o << "     \"gpu_ms\": " << summaryJson(f.gpu) << ",\n";
+    o << "     \"wall_ms\": " << summaryJson(f.wall) << ",\n";
+    o << "     \"stages_ms\": {";
+    for (int s = 0; s < kStageCount; ++s)
+      o << (s ? ", " : "") << str(stageName(static_cast<Stage>(s))) << ": " << summaryJson(f.stages[static_cast<size_t>(s)]);
+    o << "},\n";
+    o << "     \"module_descriptor_ms\": " << summaryJson(f.moduleDescriptor) << ",\n";
+    o << "     \"passes\": [";
+    for (size_t j = 0; j < f.passes.size(); ++j)
+      o << (j ? "," : "") << "\n       {\"name\": " << str(f.passes[j].name) << ", \"stage\": "
+        << str(stageName(f.passes[j].stage)) << ", \"ms\": " << summaryJson(f.passes[j].ms) << "}";
+    o << "],\n";
+    if (f.peerRan)
+      o << "     \"peer\": {\"ms\": " << summaryJson(f.peer) << ", \"max_abs_diff_S\": " << num(f.maxAbsDiffS)
+        << ", \"ratio_peer_over_module\": " << num(f.peerRatio) << "}}";
+    else
+      o << "     \"peer\": null}";
+  }
+  o << "\n  ],\n";
+
+  o << "  \"curvature\": [";
+  for (size_t i = 0; i < r.curvature.size(); ++i) {
+    const CurvatureResult& c = r.curvature[i];
+    o << (i ? "," : "") << "\n    {\"mesh\": " << str(c.mesh) << ", \"vertices\": " << c.vertices
+      << ", \"triangles\": " << c.triangles << ", \"runs\": [";
+    for (size_t j = 0; j < c.threads.size(); ++j)
+      o << (j ? ", " : "") << "{\"threads\": " << c.threads[j] << ", \"ms\": " << summaryJson(c.ms[j]) << "}";
+    o << "]}";
+  }
+  o << "\n  ],\n";
+
+  o << "  \"skipped\": [";
+  for (size_t i = 0; i < r.skipped.size(); ++i)
+    o << (i ? "," : "") << "\n    {\"what\": " << str(r.skipped[i].what) << ", \"reason\": " << str(r.skipped[i].reason) << "}";
+  o << "\n  ]\n}\n";
+  return o.str();
+}
+
+std::string toMarkdown(const BenchReport& r) {
+  std::ostringstream o;
+  const MachineInfo& m = r.machine;
+  o << "## ar-bench results (" << r.preset << ")\n\n";
+  o << "- Command: `" << r.command << "`\n";
+  o << "- Date: " << r.date << "; total " << fixed(r.totalSeconds, 1) << " s\n";
+  o << "- CPU: " << m.cpuModel << ", " << m.cores << " hardware threads; OpenCV " << m.opencvVersion << " with "
+    << m.opencvThreads << " threads\n";
+  o << "- Device: " << m.deviceName << " (" << m.deviceType << "), driver " << m.driverName << " " << m.driverInfo
+    << " (version " << m.driverVersion << "), Vulkan " << m.apiVersion << "\n";
+  o << "- Each figure: median [min–max] over " << r.settings.repeats << " timed frames after " << r.settings.warmup
+    << " warm-up frame(s), in ms. GPU times are the render graph's timestamps; wall is FrameRenderer::render() "
+       "on the host (submit, wait, read-back of 7 channels and the style). \"Descriptor\" is SPEC sections 3–7 "
+       "(+ section 8 with LOD); the peer computes the same from the module's own G-buffer.\n\n";
+
+  o << "| mesh | triangles | resolution | scales | style | frame GPU | raster | descriptor | style | frame wall | "
+       "OpenCV peer | peer / module | max abs ΔS |\n";
+  o << "|---|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+  for (const FrameResult& f : r.frames) {
+    Summary styleStage = f.stages[static_cast<size_t>(Stage::Style)];
+    o << "| " << f.config.mesh << " | " << f.triangles << " | " << resolution(f.config) << " | " << f.config.scalesLabel()
+      << " | " << styleName(f.config.style) << " | " << spread(f.gpu) << " | "
+      << spread(f.stages[static_cast<size_t>(Stage::Raster)]) << " | " << spread(f.moduleDescriptor) << " | "
+      << spread(styleStage) << " | " << spread(f.wall) << " | ";
+    if (f.peerRan) {
+      char diff[32];
+      std::snprintf(diff, sizeof diff, "%.1e", f.maxAbsDiffS);
+      o << spread(f.peer) << " | " << fixed(f.peerRatio, 2) << " | " << diff << " |\n";
+    } else {
+      o << "– | – | – |\n";
+    }
+  }
+
+  if (!r.frames.empty()) {
+    o << "\nPer pass (median ms; the M scales of an LOD frame summed per pass family):\n\n";
+    // Pass families in the order of the first frame that has them.
+    std::vector<std::string> families;
+    for (const FrameResult& f : r.frames)
+      for (const PassResult& p : f.passes) {
+        const std::string fam = passFamily(p.name);
+        bool seen = false;
+        for (const std::string& s : families) seen = seen || s == fam;
+        if (!seen) families.push_back(fam);
+      }
+    o << "| resolution | scales | style |";
+    for (const std::string& fam : families) o << " " << fam << " |";
+    o << "\n|---|---|---|";
+    for (size_t i = 0; i < families.size(); ++i) o << "---:|";
+    o << "\n";
+    for (const FrameResult& f : r.frames) {
+      o << "| " << resolution(f.config) << " " << f.config.mesh << " | " << f.config.scalesLabel() << " | "
+        << styleName(f.config.style) << " |";
+      for (const std::string& fam : families) {
+        double sum = 0.0;
+        bool any = false;
+        for (const PassResult& p : f.passes)
+          if (passFamily(p.name) == fam) {
+            sum += p.ms.median;
+            any = true;
+          }
+        o << " " << (any ? fixed(sum, 1) : std::string("–")) << " |";
+      }
+      o << "\n";
+    }
+  }
+
+  if (!r.curvature.empty()) {
+    o << "\nCurvature precompute (computeCurvatures, repair included), median [min–max] ms:\n\n";
+    o << "| mesh | vertices | triangles | 1 thread | 2 threads | speed-up |\n|---|---:|---:|---:|---:|---:|\n";
+    for (const CurvatureResult& c : r.curvature) {
+      o << "| " << c.mesh << " | " << c.vertices << " | " << c.triangles << " |";
+      for (size_t j = 0; j < 2; ++j) o << " " << (j < c.ms.size() ? spread(c.ms[j]) : std::string("–")) << " |";
+      const double su = c.ms.size() >= 2 && c.ms[1].median > 0.0 ? c.ms[0].median / c.ms[1].median : 0.0;
+      o << " " << fixed(su, 2) << "× |\n";
+    }
+  }
+  if (!r.skipped.empty()) {
+    o << "\nSkipped:\n\n";
+    for (const SkippedRow& s : r.skipped) o << "- " << s.what << ": " << s.reason << "\n";
+  }
+  return o.str();
+}
+
+} // namespace ar::bench

@@ -1,0 +1,245 @@
+#include "benchmarks/harness/bench_run.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <thread>
+
+#include <opencv2/core.hpp>
+
+#include "benchmarks/opencv_peer/opencv_peer.hpp"
+#include "engine/mesh/curvature.hpp"
+#include "engine/mesh/mesh_io.hpp"
+#include "engine/mesh/multiscale_normals.hpp"
+#include "engine/mesh/prepare.hpp"
+#include "engine/mesh/subdivide.hpp"
+#include "engine/scene/camera.hpp"
+#include "engine/scene/default_scene.hpp"
+#include "renderer/frame_renderer.hpp"
+
+namespace ar::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); }
+
+std::string cpuModel() {
+  std::ifstream in("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(in, line))
+    if (line.rfind("model name", 0) == 0) {
+      const size_t colon = line.find(':');
+      if (colon != std::string::npos) return line.substr(line.find_first_not_of(' ', colon + 1));
+    }
+  return "unknown";
+}
+
+std::string deviceTypeName(VkPhysicalDeviceType t) {
+  switch (t) {
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return "integrated GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return "discrete GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return "virtual GPU";
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return "CPU";
+    default: return "other";
+  }
+}
+
+// Vendors pack driverVersion differently: NVIDIA 10.8.8.6 bits, everyone else (Mesa
+// included) the Vulkan API encoding.
+std::string decodeDriverVersion(uint32_t vendor, uint32_t v) {
+  char buf[64];
+  if (vendor == 0x10DE)
+    std::snprintf(buf, sizeof buf, "%u.%u.%u.%u", v >> 22, (v >> 14) & 0xFF, (v >> 6) & 0xFF, v & 0x3F);
+  else
+    std::snprintf(buf, sizeof buf, "%u.%u.%u", VK_API_VERSION_MAJOR(v), VK_API_VERSION_MINOR(v), VK_API_VERSION_PATCH(v));
+  return buf;
+}
+
+// Details measured for the named sizes (the default scene has about 47k triangles at
+// detail 1, roughly linear in detail); 1M is the 250k scene subdivided once (×4).
+struct BuiltIn {
+  const char* name;
+  float detail;
+  int subdivisions;
+};
+constexpr BuiltIn kBuiltIns[] = {
+    {"scene-10k", 0.21f, 0},
+    {"scene-60k", 1.3f, 0},
+    {"scene-250k", 5.3f, 0},
+    {"scene-1m", 5.3f, 1},
+};
+
+} // namespace
+
+MachineInfo queryMachine(const VulkanContext& ctx) {
+  MachineInfo m;
+  m.cpuModel = cpuModel();
+  m.cores = std::thread::hardware_concurrency();
+  m.opencvThreads = cv::getNumThreads();
+  m.opencvVersion = CV_VERSION;
+  const VkPhysicalDeviceProperties& p = ctx.properties();
+  m.deviceName = p.deviceName;
+  m.deviceType = deviceTypeName(p.deviceType);
+  m.driverVersionRaw = p.driverVersion;
+  m.driverVersion = decodeDriverVersion(p.vendorID, p.driverVersion);
+  m.apiVersion = std::to_string(VK_API_VERSION_MAJOR(p.apiVersion)) + "." +
+                 std::to_string(VK_API_VERSION_MINOR(p.apiVersion)) + "." +
+                 std::to_string(VK_API_VERSION_PATCH(p.apiVersion));
+  if (ctx.instanceFunctions().getPhysicalDeviceProperties2) {
+    VkPhysicalDeviceDriverProperties driver{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_DRIVER_PROPERTIES};
+    VkPhysicalDeviceProperties2 p2{VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_PROPERTIES_2};
+    p2.pNext = &driver;
+    ctx.instanceFunctions().getPhysicalDeviceProperties2(ctx.physicalDevice(), &p2);
+    m.driverName = driver.driverName;
+    m.driverInfo = driver.driverInfo;
+  }
+  return m;
+}
+
+std::vector<std::string> builtInMeshNames() {
+  std::vector<std::string> names;
+  for (const BuiltIn& b : kBuiltIns) names.emplace_back(b.name);
+  names.emplace_back("bunny");
+  return names;
+}
+
+Result<MeshSpec> parseMeshSpec(const std::string& token, const std::string& dataDir) {
+  for (const BuiltIn& b : kBuiltIns)
+    if (token == b.name) return MeshSpec{b.name, b.detail, b.subdivisions, {}};
+  if (token == "bunny") return MeshSpec{"bunny", 1.0f, 0, (std::filesystem::path(dataDir) / "meshes" / "stanford-bunny.obj").string()};
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(token, ec)) return MeshSpec{token, 1.0f, 0, token};
+  std::string names;
+  for (const std::string& n : builtInMeshNames()) names += (names.empty() ? "" : ", ") + n;
+  return makeError(ErrorCode::InvalidArgument, "unknown mesh '" + token + "': not a file, nor one of " + names);
+}
+
+Result<Mesh> buildGeometry(const MeshSpec& spec) {
+  if (!spec.path.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(spec.path, ec))
+      return makeError(ErrorCode::FileNotFound, "mesh file not found: " + spec.path);
+    return loadMesh(spec.path);
+  }
+  Mesh m = defaultSceneGeometry(spec.detail);
+  if (spec.subdivisions > 0) m = subdivideMidpoint(m, spec.subdivisions);
+  m.name = spec.name;
+  return m;
+}
+
+Result<void> prepareForFrames(Mesh& mesh, int multiScaleLevels) {
+  AR_TRY(computeCurvatures(mesh));
+  if (multiScaleLevels > 0) AR_TRY(computeMultiScaleNormals(mesh, multiScaleLevels));
+  return validateMesh(mesh);
+}
+
+Result<CurvatureResult> benchCurvature(const std::string& name, const Mesh& geometry, int repeats) {
+  CurvatureResult r;
+  r.mesh = name;
+  r.vertices = geometry.vertexCount();
+  r.triangles = geometry.triangleCount();
+  for (unsigned threads : {1u, 2u}) {
+    std::vector<double> ms;
+    for (int i = 0; i < std::max(1, repeats); ++i) {
+      Mesh m = geometry;  // the copy is not timed
+      const auto t0 = Clock::now();
+      AR_TRY(computeCurvatures(m, CurvatureOptions{threads, {}}));
+      ms.push_back(msSince(t0));
+    }
+    r.threads.push_back(threads);
+    r.ms.push_back(summarize(ms));
+  }
+  return r;
+}
+
+std::string FrameCase::scalesLabel() const {
+  char buf[64];
+  if (params.lod == LodMode::Off)
+    std::snprintf(buf, sizeof buf, "σ = %g", static_cast<double>(params.sigma));
+  else
+    std::snprintf(buf, sizeof buf, "LOD %d (%g–%g, %s)", params.scales, static_cast<double>(params.sigmaMin),
+                  static_cast<double>(params.sigmaMax), lodModeName(params.lod));
+  return buf;
+}
+
+Result<FrameResult> benchFrame(const VulkanContext& ctx, const Mesh& mesh, const FrameCase& c,
+                               const RunSettings& settings) {
+  FrameConfig config;
+  config.width = c.width;
+  config.height = c.height;
+  config.descriptor = c.params;
+  config.styles = {c.style};
+  config.channels = {"N.X", "N.Y", "mask", "k1", "k2", "S.X", "S.Y"};
+  config.timestamps = true;
+  auto renderer = FrameRenderer::create(ctx, mesh, config);
+  if (!renderer) return renderer.error();
+  const glm::vec3 center = 0.5f * (mesh.boundsMin + mesh.boundsMax);
+  const float radius = std::max(0.5f * glm::length(mesh.boundsMax - mesh.boundsMin), 1e-6f);
+  auto camera = orbitCamera(center, radius, static_cast<float>(c.width) / static_cast<float>(c.height), OrbitParams{});
+  if (!camera) return camera.error();
+  (*renderer)->setCamera(*camera);
+
+  for (int i = 0; i < settings.warmup; ++i) {
+    auto f = (*renderer)->render();
+    if (!f) return f.error();
+  }
+  FrameResult out;
+  out.config = c;
+  out.triangles = mesh.triangleCount();
+  std::vector<double> gpu, wall, descriptor;
+  std::array<std::vector<double>, kStageCount> stages;
+  std::vector<std::string> order;  // pass names in graph order
+  std::map<std::string, std::vector<double>> perPass;
+  RenderedFrame last;
+  for (int i = 0; i < settings.repeats; ++i) {
+    const auto t0 = Clock::now();
+    auto f = (*renderer)->render();
+    const double w = msSince(t0);
+    if (!f) return f.error();
+    wall.push_back(w);
+    gpu.push_back(f->gpuMilliseconds);
+    std::array<double, kStageCount> sum{};
+    for (const PassTiming& p : f->timings) {
+      sum[static_cast<size_t>(classifyPass(p.name))] += p.milliseconds;
+      if (!perPass.count(p.name)) order.push_back(p.name);
+      perPass[p.name].push_back(p.milliseconds);
+    }
+    for (int s = 0; s < kStageCount; ++s) stages[static_cast<size_t>(s)].push_back(sum[static_cast<size_t>(s)]);
+    descriptor.push_back(sum[static_cast<size_t>(Stage::Descriptor)] + sum[static_cast<size_t>(Stage::Lod)]);
+    if (i + 1 == settings.repeats) last = std::move(*f);
+  }
+  out.gpu = summarize(gpu);
+  out.wall = summarize(wall);
+  out.moduleDescriptor = summarize(descriptor);
+  for (int s = 0; s < kStageCount; ++s) out.stages[static_cast<size_t>(s)] = summarize(stages[static_cast<size_t>(s)]);
+  for (const std::string& n : order) out.passes.push_back({n, classifyPass(n), summarize(perPass[n])});
+
+  if (!settings.peer || last.channels.empty()) return out;
+  auto channel = [&](const char* name) -> cv::Mat {
+    for (ExrChannel& ch : last.channels)
+      if (ch.name == name) return cv::Mat(static_cast<int>(last.height), static_cast<int>(last.width), CV_32F, ch.data.data());
+    return {};
+  };
+  peer::PeerGBuffer in{channel("N.X"), channel("N.Y"), channel("mask"), channel("k1"), channel("k2"), {}};
+  const cv::Mat moduleSx = channel("S.X"), moduleSy = channel("S.Y");
+  auto p = peer::OpenCvPeer::create(c.params);
+  if (!p) return p.error();
+  peer::PeerOutput po;
+  std::vector<double> peerMs;
+  for (int i = 0; i < settings.warmup + settings.repeats; ++i) {
+    const auto t0 = Clock::now();
+    AR_TRY(p->run(in, po));
+    if (i >= settings.warmup) peerMs.push_back(msSince(t0));
+  }
+  out.peerRan = true;
+  out.peer = summarize(peerMs);
+  out.maxAbsDiffS = std::max(cv::norm(po.Sx, moduleSx, cv::NORM_INF), cv::norm(po.Sy, moduleSy, cv::NORM_INF));
+  out.peerRatio = out.moduleDescriptor.median > 0.0 ? out.peer.median / out.moduleDescriptor.median : 0.0;
+  return out;
+}
+
+} // namespace ar::bench

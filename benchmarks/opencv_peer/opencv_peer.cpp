@@ -1,0 +1,320 @@
+#include "benchmarks/opencv_peer/opencv_peer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <string>
+
+#include <opencv2/core/hal/hal.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace ar::peer {
+namespace {
+
+// The filters of one scale: (input plane, filtered slot, derivative along x, along y).
+struct FilterSpec {
+  int plane;
+  bool dx, dy;
+};
+constexpr FilterSpec kFilters[7] = {
+    {0, false, false},  // g ⊗ (m·k̂1)
+    {1, false, false},  // g ⊗ (m·k̂2)
+    {2, false, false},  // g ⊗ m
+    {3, true, false},   // ∂x a1 = a1 ⊗ g'(x)g(y)
+    {3, false, true},   // ∂y a1 = a1 ⊗ g(x)g'(y)
+    {4, true, false},   // ∂x a2
+    {4, false, true},   // ∂y a2
+};
+
+cv::Mat kernelRow(const std::vector<float>& taps, bool reverse) {
+  cv::Mat k(1, static_cast<int>(taps.size()), CV_32F);
+  for (size_t i = 0; i < taps.size(); ++i)
+    k.at<float>(0, static_cast<int>(i)) = reverse ? taps[taps.size() - 1 - i] : taps[i];
+  return k;
+}
+
+float smoothstepf(float e0, float e1, float x) {
+  const float t = std::clamp((x - e0) / (e1 - e0), 0.0f, 1.0f);
+  return t * t * (3.0f - 2.0f * t);
+}
+
+} // namespace
+
+Result<OpenCvPeer> OpenCvPeer::create(const DescriptorParams& params, const PeerOptions& options) {
+  AR_TRY(validate(params));
+  if (params.lod == LodMode::Map)
+    return makeError(ErrorCode::InvalidArgument, "opencv peer: LodMode::Map is not supported (no sigma-map input)");
+  if (options.stripes < 0 || options.blockRows < 0)
+    return makeError(ErrorCode::InvalidArgument, "opencv peer: stripes and blockRows must be >= 0");
+  OpenCvPeer peer;
+  peer.params_ = params;
+  peer.options_ = options;
+  peer.scales_ = params.lod == LodMode::Off ? std::vector<float>{params.sigma} : lodScales(params);
+  peer.K_ = scalingK(params.bits);
+  peer.stripes_ = options.stripes > 0 ? options.stripes : std::max(1, cv::getNumThreads());
+  try {
+    for (float s : peer.scales_) {
+      Scale k;
+      k.sigma = s;
+      k.radius = gaussianRadius(s);
+      k.smooth = kernelRow(gaussianWeights(s), false);  // even: reversal changes nothing
+      k.derivative = kernelRow(gaussianDerivativeWeights(s), true);
+      peer.kernels_.push_back(std::move(k));
+    }
+  } catch (const std::exception& e) {
+    return makeError(ErrorCode::Internal, std::string("opencv peer: ") + e.what());
+  }
+  return peer;
+}
+
+Result<void> OpenCvPeer::checkInput(const PeerGBuffer& in) const {
+  const cv::Size size = in.nx.size();
+  if (size.width <= 0 || size.height <= 0) return makeError(ErrorCode::InvalidArgument, "opencv peer: empty G-buffer");
+  struct Named {
+    const cv::Mat* m;
+    const char* name;
+  };
+  std::vector<Named> planes = {{&in.nx, "n.x"}, {&in.ny, "n.y"}, {&in.mask, "mask"}, {&in.k1, "k1"}, {&in.k2, "k2"}};
+  if (params_.lod == LodMode::Depth) planes.push_back({&in.depth, "depth"});
+  for (const Named& p : planes) {
+    if (p.m->type() != CV_32FC1)
+      return makeError(ErrorCode::InvalidArgument, std::string("opencv peer: plane ") + p.name + " is not CV_32FC1");
+    if (p.m->size() != size)
+      return makeError(ErrorCode::InvalidArgument, std::string("opencv peer: plane ") + p.name + " is " +
+                                                       std::to_string(p.m->cols) + "x" + std::to_string(p.m->rows) +
+                                                       ", expected " + std::to_string(size.width) + "x" +
+                                                       std::to_string(size.height));
+  }
+  return {};
+}
+
+int OpenCvPeer::blockRowsFor(const Scale& scale, int width) const {
+  if (options_.blockRows > 0) return options_.blockRows;
+  // Each block re-runs the row pass on its 2R halo rows: blocks of 4R rows keep that under
+  // 50 %. At 1920 px wide, 64 rows (seven filtered planes ≈ 3.4 MiB) measured fastest: 32-row
+  // blocks pay the halo and per-call overhead, 256-row and whole-stripe blocks fall out of
+  // cache (about 2× and 3× slower at σ = 1 on the 2-core test machine).
+  const int cacheRows = std::max(16, (64 * 1920) / std::max(width, 1));
+  return std::max(4 * scale.radius, cacheRows);
+}
+
+void OpenCvPeer::allocate(int width, int height, PeerOutput& out) {
+  const bool lod = params_.lod != LodMode::Off;
+  for (cv::Mat& p : planes_) p.create(height, width, CV_32F);
+  out.Sx.create(height, width, CV_32F);
+  out.Sy.create(height, width, CV_32F);
+  if (lod) {
+    lodIndex_.create(height, width, CV_32F);
+    lodT_.create(height, width, CV_32F);
+    out.sigma.create(height, width, CV_32F);
+    out.k1s.release();
+    out.k2s.release();
+    out.lambda.release();
+    out.L.release();
+  } else {
+    out.k1s.create(height, width, CV_32F);
+    out.k2s.create(height, width, CV_32F);
+    out.lambda.create(height, width, CV_32F);
+    out.L.create(height, width, CV_32F);
+    out.sigma.release();
+  }
+  scratch_.resize(static_cast<size_t>(stripes_));
+  int maxBlock = 1;
+  for (const Scale& k : kernels_) maxBlock = std::max(maxBlock, blockRowsFor(k, width));
+  maxBlock = std::min(maxBlock, height);
+  for (Scratch& s : scratch_) {
+    for (cv::Mat& f : s.filtered) f.create(maxBlock, width, CV_32F);
+    s.row0.resize(static_cast<size_t>(width));
+    s.row1.resize(static_cast<size_t>(width));
+  }
+}
+
+void OpenCvPeer::prepareRows(const PeerGBuffer& in, PeerOutput& out, int y0, int y1, Scratch& scratch) {
+  const int w = in.nx.cols;
+  const float kOverAlpha = static_cast<float>(K_ / params_.alpha);
+  float* u = scratch.row0.data();
+  float* e = scratch.row1.data();
+  const bool lod = params_.lod != LodMode::Off;
+  const int M = static_cast<int>(scales_.size());
+  float logScale[8] = {};
+  for (int j = 0; j < M; ++j) logScale[j] = std::log(scales_[static_cast<size_t>(j)]);
+
+  for (int y = y0; y < y1; ++y) {
+    const float* m = in.mask.ptr<float>(y);
+    const float* nx = in.nx.ptr<float>(y);
+    const float* ny = in.ny.ptr<float>(y);
+    float* p0 = planes_[0].ptr<float>(y);
+    float* p1 = planes_[1].ptr<float>(y);
+    float* p2 = planes_[2].ptr<float>(y);
+    float* p3 = planes_[3].ptr<float>(y);
+    float* p4 = planes_[4].ptr<float>(y);
+    // S_α(k) = tanh(k·K/α) = sign(u)·(1 − e^{−2|u|})/(1 + e^{−2|u|}): one vectorized exp per
+    // value, exact at ±∞. Everything is computed unconditionally and selected by coverage,
+    // so that background garbage (NaN included) is discarded, never propagated.
+    for (int c = 0; c < 2; ++c) {
+      const float* k = (c == 0 ? in.k1 : in.k2).ptr<float>(y);
+      float* p = c == 0 ? p0 : p1;
+      for (int x = 0; x < w; ++x) u[x] = -2.0f * std::fabs(k[x] * kOverAlpha);
+      cv::hal::exp32f(u, e, w);
+      for (int x = 0; x < w; ++x) {
+        const float t = std::copysign((1.0f - e[x]) / (1.0f + e[x]), k[x]);
+        p[x] = m[x] > 0.5f ? m[x] * t : 0.0f;
+      }
+    }
+    for (int x = 0; x < w; ++x) {
+      const bool covered = m[x] > 0.5f;
+      p2[x] = covered ? m[x] : 0.0f;
+      p3[x] = covered ? m[x] * nx[x] : 0.0f;
+      p4[x] = covered ? m[x] * ny[x] : 0.0f;
+    }
+    if (!lod) continue;
+
+    // σ(p) (section 8), clamped to the scale range, as (j, t) with
+    // t = (log σ − log σ_j)/(log σ_{j+1} − log σ_j).
+    float* sigma = out.sigma.ptr<float>(y);
+    const float lo = scales_.front(), hi = scales_.back();
+    switch (params_.lod) {
+      case LodMode::Focus:
+        for (int x = 0; x < w; ++x) {
+          const float dx = static_cast<float>(x) - params_.focusX, dy = static_cast<float>(y) - params_.focusY;
+          sigma[x] = params_.sigmaMin + (params_.sigmaMax - params_.sigmaMin) *
+                                            smoothstepf(0.0f, params_.focusRadius, std::sqrt(dx * dx + dy * dy));
+        }
+        break;
+      case LodMode::Depth: {
+        const float* z = in.depth.ptr<float>(y);
+        for (int x = 0; x < w; ++x) {
+          const float zz = std::isfinite(z[x]) ? z[x] : params_.depthFar;
+          sigma[x] = params_.sigmaNear + (params_.sigmaFar - params_.sigmaNear) *
+                                             smoothstepf(params_.depthNear, params_.depthFar, zz);
+        }
+        break;
+      }
+      default:
+        std::fill(sigma, sigma + w, params_.sigma);
+        break;
+    }
+    for (int x = 0; x < w; ++x) u[x] = std::clamp(sigma[x], lo, hi);
+    cv::hal::log32f(u, e, w);
+    float* jIndex = lodIndex_.ptr<float>(y);
+    float* tBlend = lodT_.ptr<float>(y);
+    for (int x = 0; x < w; ++x) {
+      int j = 0;  // the largest j ≤ M − 2 with σ_j ≤ σ
+      for (int i = 1; i + 1 < M; ++i) j += scales_[static_cast<size_t>(i)] <= u[x] ? 1 : 0;
+      jIndex[x] = static_cast<float>(j);
+      tBlend[x] = (e[x] - logScale[j]) / (logScale[j + 1] - logScale[j]);
+    }
+    std::fill(out.Sx.ptr<float>(y), out.Sx.ptr<float>(y) + w, 0.0f);
+    std::fill(out.Sy.ptr<float>(y), out.Sy.ptr<float>(y) + w, 0.0f);
+  }
+}
+
+void OpenCvPeer::scaleRows(size_t scaleIndex, PeerOutput& out, int y0, int y1, Scratch& scratch) {
+  const Scale& k = kernels_[scaleIndex];
+  const int w = planes_[0].cols;
+  const int block = blockRowsFor(k, w);
+  const bool lod = params_.lod != LodMode::Off;
+  const float norm = static_cast<float>(std::pow(static_cast<double>(k.sigma), 2.0 * params_.gamma));
+  const float toL = static_cast<float>(norm * K_ / params_.alphaL);
+  const float expBeta = std::exp(params_.beta);
+  const float eps = params_.epsilon;
+  const float denMin = static_cast<float>(kMaskDenominatorThreshold);
+  const float self = static_cast<float>(scaleIndex);
+  float* arg = scratch.row0.data();
+  float* ex = scratch.row1.data();
+
+  for (int b0 = y0; b0 < y1; b0 += block) {
+    const int b1 = std::min(b0 + block, y1);
+    // A row range of the whole plane: without BORDER_ISOLATED OpenCV reads the R halo rows
+    // beyond it from the plane and replicates only at the image's edges.
+    for (int f = 0; f < 7; ++f) {
+      const FilterSpec& spec = kFilters[f];
+      cv::Mat dst = scratch.filtered[f].rowRange(0, b1 - b0);
+      cv::sepFilter2D(planes_[spec.plane].rowRange(b0, b1), dst, CV_32F, spec.dx ? k.derivative : k.smooth,
+                      spec.dy ? k.derivative : k.smooth, cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
+    }
+    for (int y = b0; y < b1; ++y) {
+      const int r = y - b0;
+      const float* n1 = scratch.filtered[0].ptr<float>(r);
+      const float* n2 = scratch.filtered[1].ptr<float>(r);
+      const float* den = scratch.filtered[2].ptr<float>(r);
+      const float* ax = scratch.filtered[3].ptr<float>(r);
+      const float* ay = scratch.filtered[4].ptr<float>(r);
+      const float* bx = scratch.filtered[5].ptr<float>(r);
+      const float* by = scratch.filtered[6].ptr<float>(r);
+      const float* m = planes_[2].ptr<float>(y);
+      float* lambdaRow = lod ? nullptr : out.lambda.ptr<float>(y);
+
+      // Pass 1: λ (Di Zenzo, largest eigenvalue: both terms ≥ 0, nothing cancels) and the
+      // argument of the tanh remap.
+      for (int x = 0; x < w; ++x) {
+        const float n11 = ax[x] * ax[x] + bx[x] * bx[x];
+        const float n12 = ax[x] * ay[x] + bx[x] * by[x];
+        const float n22 = ay[x] * ay[x] + by[x] * by[x];
+        const float h = 0.5f * (n11 - n22);
+        const float lambda = 0.5f * (n11 + n22) + std::sqrt(h * h + n12 * n12);
+        if (lambdaRow) lambdaRow[x] = lambda;
+        arg[x] = -2.0f * toL * lambda;
+      }
+      cv::hal::exp32f(arg, ex, w);
+
+      // Pass 2: L = E_β(S_αL(λ_n)), k̂* by mask normalization, S = D·L'.
+      float* Sx = out.Sx.ptr<float>(y);
+      float* Sy = out.Sy.ptr<float>(y);
+      float* k1sRow = lod ? nullptr : out.k1s.ptr<float>(y);
+      float* k2sRow = lod ? nullptr : out.k2s.ptr<float>(y);
+      float* LRow = lod ? nullptr : out.L.ptr<float>(y);
+      const float* jIndex = lod ? lodIndex_.ptr<float>(y) : nullptr;
+      const float* tBlend = lod ? lodT_.ptr<float>(y) : nullptr;
+      for (int x = 0; x < w; ++x) {
+        const float L0 = (1.0f - ex[x]) / (1.0f + ex[x]);
+        const float L = L0 / (expBeta * (1.0f - L0) + L0);
+        const bool ok = m[x] > 0.5f && den[x] > denMin;
+        const float inv = 1.0f / den[x];
+        const float k1s = ok ? n1[x] * inv : 0.0f;
+        const float k2s = ok ? n2[x] * inv : 0.0f;
+        const float kappa = std::sqrt(k1s * k1s + k2s * k2s);
+        const float t = std::clamp(kappa / eps, 0.0f, 1.0f);
+        const float Lp = kappa + t * t * (3.0f - 2.0f * t) * (L - kappa);
+        const float q = kappa > 0.0f ? Lp / kappa : 0.0f;
+        if (!lod) {
+          k1sRow[x] = k1s;
+          k2sRow[x] = k2s;
+          LRow[x] = L;
+          Sx[x] = k1s * q;
+          Sy[x] = k2s * q;
+        } else {
+          const float wgt = jIndex[x] == self ? 1.0f - tBlend[x] : (jIndex[x] + 1.0f == self ? tBlend[x] : 0.0f);
+          Sx[x] += wgt * k1s * q;
+          Sy[x] += wgt * k2s * q;
+        }
+      }
+    }
+  }
+}
+
+Result<void> OpenCvPeer::run(const PeerGBuffer& in, PeerOutput& out) {
+  AR_TRY(checkInput(in));
+  try {
+    const int w = in.nx.cols, h = in.nx.rows;
+    allocate(w, h, out);
+    const int stripes = std::min(stripes_, h);
+    auto forStripes = [&](auto&& body) {
+      cv::parallel_for_(cv::Range(0, stripes), [&](const cv::Range& range) {
+        for (int s = range.start; s < range.end; ++s)
+          body(h * s / stripes, h * (s + 1) / stripes, scratch_[static_cast<size_t>(s)]);
+      }, stripes);
+    };
+    // The filter inputs of every row must exist before any stripe reads its halo.
+    forStripes([&](int y0, int y1, Scratch& s) { prepareRows(in, out, y0, y1, s); });
+    for (size_t j = 0; j < kernels_.size(); ++j)
+      forStripes([&](int y0, int y1, Scratch& s) { scaleRows(j, out, y0, y1, s); });
+  } catch (const cv::Exception& e) {
+    return makeError(ErrorCode::Internal, std::string("opencv peer: ") + e.what());
+  } catch (const std::exception& e) {
+    return makeError(ErrorCode::Internal, std::string("opencv peer: ") + e.what());
+  }
+  return {};
+}
+
+} // namespace ar::peer

@@ -1,0 +1,249 @@
+#include "engine/mesh/curvature.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <new>
+#include <system_error>
+
+#include "engine/mesh/parallel.hpp"
+
+namespace ar {
+
+namespace {
+
+struct FaceFrame {
+  glm::dvec3 t, b, n;
+};
+
+// The face's tangent frame: t along the edge opposite corner 0, n the geometric normal
+// turned towards the vertex normals (so that a face of an inconsistently oriented patch
+// still rotates the vertex frames by less than 90 degrees).
+FaceFrame faceFrame(const glm::dvec3 p[3], const glm::dvec3 vn[3]) {
+  FaceFrame fr;
+  glm::dvec3 e0 = p[2] - p[1], e1 = p[0] - p[2];
+  fr.n = glm::normalize(glm::cross(e0, e1));
+  if (glm::dot(fr.n, vn[0] + vn[1] + vn[2]) < 0.0) fr.n = -fr.n;
+  fr.t = glm::normalize(e0);
+  fr.b = glm::cross(fr.n, fr.t);
+  return fr;
+}
+
+// Rotates the frame (u, v) about u × v onto the plane whose normal is `to` (the smallest
+// rotation taking the old normal to the new one).
+void rotateFrame(glm::dvec3& u, glm::dvec3& v, const glm::dvec3& to) {
+  glm::dvec3 from = glm::cross(u, v);
+  double ndot = glm::dot(from, to);
+  if (ndot <= -1.0) {
+    u = -u;
+    v = -v;
+    return;
+  }
+  glm::dvec3 perp = to - ndot * from;
+  glm::dvec3 dperp = (from + to) / (1.0 + ndot);
+  u -= dperp * glm::dot(u, perp);
+  v -= dperp * glm::dot(v, perp);
+}
+
+} // namespace
+
+void tangentFrame(const glm::dvec3& n, glm::dvec3& u, glm::dvec3& v) {
+  double sign = std::copysign(1.0, n.z);
+  double a = -1.0 / (sign + n.z);
+  double b = n.x * n.y * a;
+  u = glm::dvec3(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x);
+  v = glm::dvec3(b, sign + n.y * n.y * a, -n.y);
+}
+
+glm::dvec3 mixedVoronoiAreas(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c) {
+  glm::dvec3 ab = b - a, ac = c - a, bc = c - b;
+  double cross = glm::length(glm::cross(ab, ac));
+  double area = 0.5 * cross;
+  double da = glm::dot(ab, ac), db = glm::dot(-ab, bc), dc = glm::dot(ac, bc);  // cosines × lengths
+  if (da < 0.0) return {area / 2, area / 4, area / 4};
+  if (db < 0.0) return {area / 4, area / 2, area / 4};
+  if (dc < 0.0) return {area / 4, area / 4, area / 2};
+  if (!(cross > 0.0)) return glm::dvec3(0.0);
+  // Non-obtuse: A_a = (|ab|² cot C + |ac|² cot B) / 8, cot X = (cos·lengths) / |cross|.
+  double cotA = da / cross, cotB = db / cross, cotC = dc / cross;
+  double lab = glm::dot(ab, ab), lac = glm::dot(ac, ac), lbc = glm::dot(bc, bc);
+  return {(lab * cotC + lac * cotB) / 8, (lab * cotC + lbc * cotA) / 8,
+          (lac * cotB + lbc * cotA) / 8};
+}
+
+WeldedCurvatures estimateCurvatures(const WeldedMesh& w, unsigned threads) {
+  const size_t nf = w.triangleCount(), nv = w.vertexCount();
+  WeldedCurvatures out;
+
+  // 1. Per face: II in the face frame (e, f, g) and the three corner weights.
+  std::vector<double> form(3 * nf), weight(3 * nf);
+  std::vector<uint8_t> singular(nf, 0);
+  unsigned tf = detail::resolveThreadCount(threads, nf);
+  detail::parallelFor(nf, tf, [&](size_t begin, size_t end) {
+    for (size_t f = begin; f < end; ++f) {
+      glm::dvec3 p[3], vn[3];
+      for (int k = 0; k < 3; ++k) {
+        p[k] = w.positions[w.triangles[3 * f + k]];
+        vn[k] = w.normals[w.triangles[3 * f + k]];
+      }
+      FaceFrame fr = faceFrame(p, vn);
+      double w00 = 0, w01 = 0, w22 = 0, m0 = 0, m1 = 0, m2 = 0;
+      for (int j = 0; j < 3; ++j) {
+        // Edge opposite corner j, from corner j+1 to corner j+2, and the normal change along it.
+        glm::dvec3 e = p[(j + 2) % 3] - p[(j + 1) % 3];
+        glm::dvec3 dn = vn[(j + 2) % 3] - vn[(j + 1) % 3];
+        double u = glm::dot(e, fr.t), v = glm::dot(e, fr.b);
+        double dnu = glm::dot(dn, fr.t), dnv = glm::dot(dn, fr.b);
+        w00 += u * u;
+        w01 += u * v;
+        w22 += v * v;
+        m0 += dnu * u;
+        m1 += dnu * v + dnv * u;
+        m2 += dnv * v;
+      }
+      // Normal equations [[w00, w01, 0], [w01, w00 + w22, w01], [0, w01, w22]] (e f g) = m,
+      // solved by Cramer's rule (the matrix is symmetric positive definite unless the
+      // triangle is degenerate).
+      double a = w00, b = w01, c = w00 + w22, d = w22;
+      double det = a * (c * d - b * b) - b * (b * d);
+      double scale = (w00 + w22) * (w00 + w22) * (w00 + w22);
+      glm::dvec3 corner = mixedVoronoiAreas(p[0], p[1], p[2]);
+      if (!(std::abs(det) > 1e-14 * scale) || !std::isfinite(det)) {
+        singular[f] = 1;
+        form[3 * f] = form[3 * f + 1] = form[3 * f + 2] = 0.0;
+        weight[3 * f] = weight[3 * f + 1] = weight[3 * f + 2] = 0.0;
+        continue;
+      }
+      double ee = (m0 * (c * d - b * b) - b * (m1 * d - b * m2)) / det;
+      double ff = (a * (m1 * d - b * m2) - m0 * (b * d)) / det;
+      double gg = (a * (c * m2 - b * m1) - b * (b * m2) + m0 * (b * b)) / det;
+      bool ok = std::isfinite(ee) && std::isfinite(ff) && std::isfinite(gg) &&
+                std::isfinite(corner.x) && std::isfinite(corner.y) && std::isfinite(corner.z);
+      form[3 * f] = ok ? ee : 0.0;
+      form[3 * f + 1] = ok ? ff : 0.0;
+      form[3 * f + 2] = ok ? gg : 0.0;
+      for (int k = 0; k < 3; ++k) weight[3 * f + k] = ok ? corner[k] : 0.0;
+      singular[f] = !ok;
+    }
+  });
+  for (uint8_t s : singular) out.singularFaces += s;
+
+  // 2–3. Per vertex: gather the faces' forms in the vertex frame, average, diagonalize.
+  out.k1.assign(nv, 0.0);
+  out.k2.assign(nv, 0.0);
+  out.area.assign(nv, 0.0);
+  out.d1.resize(nv);
+  out.d2.resize(nv);
+  unsigned tv = detail::resolveThreadCount(threads, nv);
+  detail::parallelFor(nv, tv, [&](size_t begin, size_t end) {
+    for (size_t v = begin; v < end; ++v) {
+      glm::dvec3 n = w.normals[v], u, t2;
+      tangentFrame(n, u, t2);
+      double ku = 0, kuv = 0, kv = 0, wsum = 0;
+      for (uint32_t k = w.cornerOffsets[v]; k < w.cornerOffsets[v + 1]; ++k) {
+        uint32_t c = w.corners[k], f = c / 3;
+        double wt = weight[c];
+        if (!(wt > 0.0)) continue;
+        glm::dvec3 p[3], vn[3];
+        for (int i = 0; i < 3; ++i) {
+          p[i] = w.positions[w.triangles[3 * f + i]];
+          vn[i] = w.normals[w.triangles[3 * f + i]];
+        }
+        FaceFrame fr = faceFrame(p, vn);
+        glm::dvec3 ru = u, rv = t2;
+        rotateFrame(ru, rv, fr.n);
+        double u1 = glm::dot(ru, fr.t), v1 = glm::dot(ru, fr.b);
+        double u2 = glm::dot(rv, fr.t), v2 = glm::dot(rv, fr.b);
+        double e = form[3 * f], ff = form[3 * f + 1], g = form[3 * f + 2];
+        ku += wt * (e * u1 * u1 + 2.0 * ff * u1 * v1 + g * v1 * v1);
+        kuv += wt * (e * u1 * u2 + ff * (u1 * v2 + u2 * v1) + g * v1 * v2);
+        kv += wt * (e * u2 * u2 + 2.0 * ff * u2 * v2 + g * v2 * v2);
+        wsum += wt;
+      }
+      out.area[v] = wsum;
+      double k1 = 0, k2 = 0, theta = 0;
+      if (wsum > 0.0) {
+        ku /= wsum;
+        kuv /= wsum;
+        kv /= wsum;
+        double mean = 0.5 * (ku + kv), half = 0.5 * (ku - kv);
+        double r = std::hypot(half, kuv);
+        k1 = mean + r;
+        k2 = mean - r;
+        theta = 0.5 * std::atan2(kuv, half);  // direction of the larger eigenvalue
+      }
+      if (!std::isfinite(k1) || !std::isfinite(k2) || !std::isfinite(theta)) k1 = k2 = theta = 0.0;
+      out.k1[v] = k1;
+      out.k2[v] = k2;
+      double cs = std::cos(theta), sn = std::sin(theta);
+      out.d1[v] = cs * u + sn * t2;
+      out.d2[v] = -sn * u + cs * t2;
+    }
+  });
+  return out;
+}
+
+Result<void> computeCurvatures(Mesh& mesh, const CurvatureOptions& options) {
+  try {
+    AR_TRY(repairMesh(mesh, options.repair));
+    auto welded = buildWeldedMesh(mesh);
+    if (!welded) return welded.error();
+    const WeldedMesh& w = *welded;
+    WeldedCurvatures wc = estimateCurvatures(w, options.threads);
+    if (wc.singularFaces)
+      addWarning(mesh.report, std::to_string(wc.singularFaces) +
+                                  " faces with a singular curvature fit (needle triangles) left out");
+
+    const size_t n = mesh.positions.size();
+    mesh.k1.resize(n);
+    mesh.k2.resize(n);
+    mesh.d1.resize(n);
+    mesh.d2.resize(n);
+    for (size_t v = 0; v < n; ++v) {
+      uint32_t i = w.vertexOf[v];
+      mesh.k1[v] = float(wc.k1[i]);
+      mesh.k2[v] = float(wc.k2[i]);
+      mesh.d1[v] = glm::vec3(wc.d1[i]);
+      mesh.d2[v] = glm::vec3(wc.d2[i]);
+    }
+
+    // Feature size: median length over unique welded edges.
+    std::vector<uint64_t> edges;
+    edges.reserve(w.triangles.size());
+    for (size_t f = 0; f < w.triangles.size(); f += 3)
+      for (int k = 0; k < 3; ++k) {
+        uint32_t a = w.triangles[f + k], b = w.triangles[f + (k + 1) % 3];
+        if (a > b) std::swap(a, b);
+        edges.push_back((uint64_t(a) << 32) | b);
+      }
+    std::sort(edges.begin(), edges.end());
+    edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
+    std::vector<double> lengths(edges.size());
+    for (size_t i = 0; i < edges.size(); ++i)
+      lengths[i] = glm::length(w.positions[edges[i] >> 32] - w.positions[edges[i] & 0xFFFFFFFFu]);
+    size_t mid = (lengths.size() - 1) / 2;
+    std::nth_element(lengths.begin(), lengths.begin() + mid, lengths.end());
+    mesh.featureSize = float(lengths[mid]);
+
+    // Auto alpha: nearest-rank 90th percentile over the welded vertices faces use.
+    std::vector<double> mags;
+    mags.reserve(w.vertexCount());
+    for (size_t i = 0; i < w.vertexCount(); ++i)
+      if (w.referenced(uint32_t(i))) mags.push_back(std::max(std::abs(wc.k1[i]), std::abs(wc.k2[i])));
+    double alpha = 0.0;
+    if (!mags.empty()) {
+      size_t rank = size_t(std::ceil(0.9 * double(mags.size()))) - 1;
+      std::nth_element(mags.begin(), mags.begin() + rank, mags.end());
+      alpha = mags[rank];
+    }
+    double diag = glm::length(glm::dvec3(mesh.boundsMax) - glm::dvec3(mesh.boundsMin));
+    if (!(alpha > 0.0) || !std::isfinite(float(alpha))) alpha = diag > 0.0 ? 1.0 / diag : 1.0;
+    mesh.autoAlpha = float(alpha);
+    return {};
+  } catch (const std::bad_alloc&) {
+    return makeError(ErrorCode::OutOfMemory, "out of memory while estimating curvatures");
+  } catch (const std::system_error& e) {
+    return makeError(ErrorCode::Internal, std::string("could not start worker threads: ") + e.what());
+  }
+}
+
+} // namespace ar

@@ -1,0 +1,431 @@
+#include "engine/mesh/mesh_repair.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <new>
+#include <unordered_map>
+
+namespace ar {
+
+namespace {
+
+bool finite(const glm::vec3& p) {
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+}
+
+uint64_t edgeKey(uint32_t a, uint32_t b) {
+  if (a > b) std::swap(a, b);
+  return (uint64_t(a) << 32) | b;
+}
+
+struct TriKey {
+  uint32_t v[3];
+  bool operator==(const TriKey& o) const {
+    return v[0] == o.v[0] && v[1] == o.v[1] && v[2] == o.v[2];
+  }
+};
+std::string plural(uint32_t n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
+// Counts vertices whose incident faces split into more than one edge-connected fan
+// (a "bow tie"): union-find over the faces around each vertex.
+uint32_t countNonManifoldVertices(const std::vector<uint32_t>& tris, size_t vertexCount) {
+  std::vector<uint32_t> offsets(vertexCount + 1, 0);
+  for (uint32_t v : tris) ++offsets[v + 1];
+  for (size_t i = 0; i < vertexCount; ++i) offsets[i + 1] += offsets[i];
+  std::vector<uint32_t> faces(tris.size());
+  std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
+  for (size_t c = 0; c < tris.size(); ++c) faces[fill[tris[c]]++] = uint32_t(c / 3);
+
+  uint32_t count = 0;
+  std::vector<uint32_t> parent;
+  std::vector<std::pair<uint32_t, uint32_t>> others;
+  for (size_t v = 0; v < vertexCount; ++v) {
+    uint32_t b = offsets[v], e = offsets[v + 1];
+    if (e - b < 2) continue;
+    parent.resize(e - b);
+    for (uint32_t i = 0; i < e - b; ++i) parent[i] = i;
+    auto find = [&](uint32_t x) {
+      while (parent[x] != x) x = parent[x] = parent[parent[x]];
+      return x;
+    };
+    // Two faces around v are in the same fan when they share an edge (v, x). Valences are
+    // small, so a sorted list of (x, face) pairs beats a hash map here.
+    others.clear();
+    for (uint32_t i = b; i < e; ++i) {
+      uint32_t f = faces[i];
+      for (int k = 0; k < 3; ++k) {
+        uint32_t x = tris[3 * f + k];
+        if (x != v) others.emplace_back(x, i - b);
+      }
+    }
+    std::sort(others.begin(), others.end());
+    for (size_t i = 1; i < others.size(); ++i)
+      if (others[i].first == others[i - 1].first) parent[find(others[i].second)] = find(others[i - 1].second);
+    uint32_t roots = 0;
+    for (uint32_t i = 0; i < e - b; ++i) roots += find(i) == i;
+    count += roots > 1;
+  }
+  return count;
+}
+
+} // namespace
+
+void addWarning(MeshReport& report, const std::string& line) {
+  if (std::find(report.warnings.begin(), report.warnings.end(), line) == report.warnings.end())
+    report.warnings.push_back(line);
+}
+
+std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, double tolerance,
+                                    const std::vector<uint8_t>& eligible) {
+  const size_t n = positions.size();
+  std::vector<uint32_t> rep(n);
+  for (size_t i = 0; i < n; ++i) rep[i] = uint32_t(i);
+  auto ok = [&](size_t i) { return (eligible.empty() || eligible[i]) && finite(positions[i]); };
+
+  glm::dvec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+  bool any = false;
+  for (size_t i = 0; i < n; ++i)
+    if (ok(i)) {
+      lo = glm::min(lo, glm::dvec3(positions[i]));
+      hi = glm::max(hi, glm::dvec3(positions[i]));
+      any = true;
+    }
+  if (!any) return rep;
+  // Cells four tolerances wide: a partner can only lie in a neighbouring cell along an axis
+  // where the vertex is within one tolerance of the cell's face, so most lookups touch one
+  // cell. The cell is widened when the box would need more than 2^20 cells per axis.
+  double extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
+  double cell = std::max({4.0 * tolerance, extent / double(1 << 20), 1e-300});
+  const double edge = tolerance / cell;
+  const double tol2 = tolerance * tolerance;
+
+  auto scaled = [&](const glm::vec3& p) { return (glm::dvec3(p) - lo) / cell; };
+  auto cellOf = [&](const glm::dvec3& q) {
+    return glm::ivec3(int(std::floor(q.x)), int(std::floor(q.y)), int(std::floor(q.z)));
+  };
+  auto key = [](glm::ivec3 c) {
+    return (uint64_t(uint32_t(c.x + 1) & 0x1FFFFF) << 42) |
+           (uint64_t(uint32_t(c.y + 1) & 0x1FFFFF) << 21) | uint64_t(uint32_t(c.z + 1) & 0x1FFFFF);
+  };
+  std::unordered_map<uint64_t, uint32_t> head;  // cell -> first representative in it
+  std::vector<uint32_t> next(n, UINT32_MAX);    // chain of representatives per cell
+  head.reserve(n);
+  for (size_t i = 0; i < n; ++i) {
+    if (!ok(i)) continue;
+    glm::dvec3 q = scaled(positions[i]);
+    glm::ivec3 c = cellOf(q);
+    glm::ivec3 from, to;
+    for (int a = 0; a < 3; ++a) {
+      double frac = q[a] - double(c[a]);
+      from[a] = frac < edge ? -1 : 0;
+      to[a] = frac > 1.0 - edge ? 1 : 0;
+    }
+    uint32_t best = UINT32_MAX;
+    for (int dz = from.z; dz <= to.z; ++dz)
+      for (int dy = from.y; dy <= to.y; ++dy)
+        for (int dx = from.x; dx <= to.x; ++dx) {
+          auto it = head.find(key(c + glm::ivec3(dx, dy, dz)));
+          if (it == head.end()) continue;
+          for (uint32_t r = it->second; r != UINT32_MAX; r = next[r]) {
+            glm::dvec3 d = glm::dvec3(positions[r]) - glm::dvec3(positions[i]);
+            if (glm::dot(d, d) <= tol2 && r < best) best = r;
+          }
+        }
+    if (best != UINT32_MAX) {
+      rep[i] = best;
+    } else {
+      auto [it, inserted] = head.emplace(key(c), uint32_t(i));
+      if (!inserted) {
+        next[i] = it->second;
+        it->second = uint32_t(i);
+      }
+    }
+  }
+  return rep;
+}
+
+std::vector<glm::dvec3> angleWeightedNormals(const std::vector<glm::dvec3>& positions,
+                                             const std::vector<uint32_t>& triangles,
+                                             std::vector<uint8_t>* valid) {
+  std::vector<glm::dvec3> sum(positions.size(), glm::dvec3(0.0));
+  // The corner angle from the edge vectors: atan2(|a × b|, a · b) stays accurate near 0 and π.
+  auto angle = [](const glm::dvec3& a, const glm::dvec3& b) {
+    return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
+  };
+  for (size_t f = 0; f + 2 < triangles.size(); f += 3) {
+    uint32_t a = triangles[f], b = triangles[f + 1], c = triangles[f + 2];
+    glm::dvec3 ab = positions[b] - positions[a], ac = positions[c] - positions[a],
+               bc = positions[c] - positions[b];
+    glm::dvec3 fn = glm::cross(ab, ac);
+    double len = glm::length(fn);
+    if (!(len > 0.0) || !std::isfinite(len)) continue;
+    fn /= len;
+    sum[a] += angle(ab, ac) * fn;
+    sum[b] += angle(bc, -ab) * fn;
+    sum[c] += angle(-ac, -bc) * fn;
+  }
+  if (valid) valid->assign(positions.size(), 1);
+  for (size_t v = 0; v < sum.size(); ++v) {
+    double len = glm::length(sum[v]);
+    if (len > 0.0 && std::isfinite(len)) {
+      sum[v] /= len;
+    } else {
+      sum[v] = glm::dvec3(0, 0, 1);
+      if (valid) (*valid)[v] = 0;
+    }
+  }
+  return sum;
+}
+
+Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
+  try {
+    MeshReport& rep = mesh.report;
+    const size_t n = mesh.positions.size();
+    if (n == 0) return makeError(ErrorCode::InvalidMesh, "mesh '" + mesh.name + "' has no vertices");
+    if (n >= UINT32_MAX) return makeError(ErrorCode::InvalidMesh, "mesh has too many vertices");
+    if (mesh.indices.size() % 3 != 0)
+      return makeError(ErrorCode::InvalidMesh,
+                       "index count " + std::to_string(mesh.indices.size()) + " is not a multiple of 3");
+    if (mesh.indices.empty())
+      return makeError(ErrorCode::InvalidMesh, "mesh '" + mesh.name + "' has no faces");
+
+    // Non-finite vertices: move them to a finite point and drop their faces below.
+    std::vector<uint8_t> finiteVertex(n, 1);
+    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+    uint32_t nonFinite = 0;
+    for (size_t v = 0; v < n; ++v) {
+      if (!finite(mesh.positions[v])) {
+        finiteVertex[v] = 0;
+        ++nonFinite;
+      } else {
+        lo = glm::min(lo, mesh.positions[v]);
+        hi = glm::max(hi, mesh.positions[v]);
+      }
+    }
+    if (nonFinite == n)
+      return makeError(ErrorCode::InvalidMesh, "every vertex has a NaN or infinite coordinate");
+    if (nonFinite) {
+      for (size_t v = 0; v < n; ++v)
+        if (!finiteVertex[v]) mesh.positions[v] = lo;
+      rep.nonFiniteVertices += nonFinite;
+      addWarning(rep, plural(nonFinite, "vertex has", "vertices have") +
+                          " NaN/Inf coordinates: moved to the bounding-box corner, their faces dropped");
+    }
+    mesh.boundsMin = lo;
+    mesh.boundsMax = hi;
+    const double diag = glm::length(glm::dvec3(hi) - glm::dvec3(lo));
+
+    // Faces with out-of-range indices or non-finite corners.
+    std::vector<uint32_t> kept;
+    kept.reserve(mesh.indices.size());
+    uint32_t invalid = 0;
+    for (size_t f = 0; f < mesh.indices.size(); f += 3) {
+      const uint32_t* t = &mesh.indices[f];
+      bool good = true;
+      for (int k = 0; k < 3; ++k) good = good && t[k] < n && finiteVertex[t[k]];
+      if (good) kept.insert(kept.end(), t, t + 3);
+      else ++invalid;
+    }
+    if (invalid) {
+      rep.droppedInvalidFaces += invalid;
+      addWarning(rep, plural(invalid, "face", "faces") +
+                          " with out-of-range indices or NaN/Inf corners dropped");
+    }
+
+    // Weld every finite vertex (used or not, so that a second pass welds the same way).
+    mesh.weldedIndex = weldPositions(mesh.positions, options.weldTolerance * diag, finiteVertex);
+    uint32_t welded = 0;
+    for (size_t v = 0; v < n; ++v) welded += mesh.weldedIndex[v] != v;
+    rep.weldedVertices = welded;
+
+    // Degenerate (zero-area after welding) and duplicate faces.
+    const double minCross = 1e-12 * diag * diag;
+    // Non-degenerate faces with their sorted welded corners; a stable sort of those keys
+    // finds duplicates, and the first face (in input order) of each group is kept.
+    struct Keyed {
+      TriKey key;
+      uint32_t face;
+    };
+    std::vector<Keyed> keyed;
+    keyed.reserve(kept.size() / 3);
+    uint32_t degenerate = 0, duplicate = 0;
+    for (size_t f = 0; f < kept.size(); f += 3) {
+      uint32_t w[3] = {mesh.weldedIndex[kept[f]], mesh.weldedIndex[kept[f + 1]],
+                       mesh.weldedIndex[kept[f + 2]]};
+      glm::dvec3 a(mesh.positions[w[0]]), b(mesh.positions[w[1]]), c(mesh.positions[w[2]]);
+      double cross = glm::length(glm::cross(b - a, c - a));
+      if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2] || !(cross > minCross)) {
+        ++degenerate;
+        continue;
+      }
+      TriKey key{{w[0], w[1], w[2]}};
+      std::sort(key.v, key.v + 3);
+      keyed.push_back({key, uint32_t(f / 3)});
+    }
+    std::vector<Keyed> order = keyed;
+    std::stable_sort(order.begin(), order.end(), [](const Keyed& x, const Keyed& y) {
+      return std::lexicographical_compare(x.key.v, x.key.v + 3, y.key.v, y.key.v + 3);
+    });
+    std::vector<uint8_t> drop(kept.size() / 3, 0);
+    for (size_t i = 1; i < order.size(); ++i)
+      if (order[i].key == order[i - 1].key) {
+        drop[order[i].face] = 1;
+        ++duplicate;
+      }
+    std::vector<uint32_t> clean;
+    clean.reserve(keyed.size() * 3);
+    for (const Keyed& k : keyed)
+      if (!drop[k.face]) clean.insert(clean.end(), &kept[3 * size_t(k.face)], &kept[3 * size_t(k.face)] + 3);
+    if (degenerate) {
+      rep.droppedDegenerateFaces += degenerate;
+      addWarning(rep, plural(degenerate, "zero-area face", "zero-area faces") + " dropped");
+    }
+    if (duplicate) {
+      rep.droppedDuplicateFaces += duplicate;
+      addWarning(rep, plural(duplicate, "duplicate face", "duplicate faces") + " dropped");
+    }
+    if (clean.empty())
+      return makeError(ErrorCode::InvalidMesh,
+                       "mesh '" + mesh.name + "' has no usable face (all " +
+                           std::to_string(mesh.indices.size() / 3) +
+                           " are degenerate, duplicate or invalid)");
+    mesh.indices.swap(clean);
+
+    // Topology on the welded faces.
+    std::vector<uint32_t> wtris(mesh.indices.size());
+    for (size_t i = 0; i < wtris.size(); ++i) wtris[i] = mesh.weldedIndex[mesh.indices[i]];
+    std::vector<uint64_t> edges;
+    edges.reserve(wtris.size());
+    for (size_t f = 0; f < wtris.size(); f += 3)
+      for (int k = 0; k < 3; ++k) edges.push_back(edgeKey(wtris[f + k], wtris[f + (k + 1) % 3]));
+    std::sort(edges.begin(), edges.end());
+    uint32_t boundary = 0, nonManifold = 0;
+    for (size_t i = 0; i < edges.size();) {
+      size_t j = i;
+      while (j < edges.size() && edges[j] == edges[i]) ++j;
+      boundary += (j - i) == 1;
+      nonManifold += (j - i) > 2;
+      i = j;
+    }
+    rep.boundaryEdges = boundary;
+    rep.nonManifoldEdges = nonManifold;
+    rep.nonManifoldVertices = uint32_t(countNonManifoldVertices(wtris, n));
+    if (boundary)
+      addWarning(rep, plural(boundary, "boundary edge", "boundary edges") +
+                          " (open mesh): one-sided curvature estimates there");
+    if (nonManifold)
+      addWarning(rep, plural(nonManifold, "non-manifold edge", "non-manifold edges") +
+                          " (more than two faces): kept");
+    if (rep.nonManifoldVertices)
+      addWarning(rep, plural(rep.nonManifoldVertices, "non-manifold vertex", "non-manifold vertices") +
+                          " (several fans): kept");
+
+    std::vector<uint8_t> referenced(n, 0);
+    for (uint32_t w : wtris) referenced[w] = 1;
+    uint32_t unreferenced = 0;
+    for (size_t v = 0; v < n; ++v) unreferenced += !referenced[mesh.weldedIndex[v]];
+    rep.unreferencedVertices = unreferenced;
+    if (unreferenced)
+      addWarning(rep, plural(unreferenced, "vertex is", "vertices are") +
+                          " used by no face: zero curvature");
+
+    // Normals: computed on the welded topology when missing, per vertex when broken.
+    std::vector<glm::dvec3> wpos(n);
+    for (size_t v = 0; v < n; ++v) wpos[v] = glm::dvec3(mesh.positions[v]);
+    std::vector<uint8_t> valid;
+    std::vector<glm::dvec3> computed = angleWeightedNormals(wpos, wtris, &valid);
+    if (mesh.normals.size() != n) {
+      if (!mesh.normals.empty())
+        addWarning(rep, "normal count does not match the vertex count: normals recomputed");
+      mesh.normals.resize(n);
+      for (size_t v = 0; v < n; ++v) mesh.normals[v] = glm::vec3(computed[mesh.weldedIndex[v]]);
+      rep.computedNormals = 1;
+    } else {
+      uint32_t repaired = 0;
+      for (size_t v = 0; v < n; ++v) {
+        glm::vec3& nv = mesh.normals[v];
+        float len = glm::length(nv);
+        if (!finite(nv) || !(len > 1e-20f) || !std::isfinite(len)) {
+          nv = glm::vec3(computed[mesh.weldedIndex[v]]);
+          ++repaired;
+        } else {
+          nv /= len;
+        }
+      }
+      if (repaired) {
+        rep.repairedNormals += repaired;
+        addWarning(rep, plural(repaired, "supplied normal was", "supplied normals were") +
+                            " zero or NaN: recomputed");
+      }
+    }
+    return {};
+  } catch (const std::bad_alloc&) {
+    return makeError(ErrorCode::OutOfMemory, "out of memory while repairing the mesh");
+  }
+}
+
+Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh) {
+  try {
+    const size_t n = mesh.positions.size();
+    if (mesh.weldedIndex.size() != n || mesh.normals.size() != n)
+      return makeError(ErrorCode::InvalidArgument, "buildWeldedMesh needs a mesh that repairMesh accepted");
+    WeldedMesh w;
+    w.vertexOf.assign(n, UINT32_MAX);
+    for (size_t v = 0; v < n; ++v) {
+      uint32_t r = mesh.weldedIndex[v];
+      if (r >= n || mesh.weldedIndex[r] != r)
+        return makeError(ErrorCode::InvalidArgument, "weldedIndex is not a map to representatives");
+      if (w.vertexOf[r] == UINT32_MAX) {
+        w.vertexOf[r] = uint32_t(w.representative.size());
+        w.representative.push_back(r);
+      }
+      w.vertexOf[v] = w.vertexOf[r];
+    }
+    const size_t m = w.representative.size();
+    w.positions.resize(m);
+    w.normals.assign(m, glm::dvec3(0.0));
+    for (size_t i = 0; i < m; ++i) w.positions[i] = glm::dvec3(mesh.positions[w.representative[i]]);
+    for (size_t v = 0; v < n; ++v) w.normals[w.vertexOf[v]] += glm::dvec3(mesh.normals[v]);
+    for (size_t i = 0; i < m; ++i) {
+      double len = glm::length(w.normals[i]);
+      // Copies with opposite normals cancel: fall back to the representative's own.
+      w.normals[i] = len > 1e-12 ? w.normals[i] / len : glm::dvec3(mesh.normals[w.representative[i]]);
+    }
+    w.triangles.resize(mesh.indices.size());
+    for (size_t i = 0; i < mesh.indices.size(); ++i) {
+      if (mesh.indices[i] >= n) return makeError(ErrorCode::InvalidArgument, "index out of range");
+      w.triangles[i] = w.vertexOf[mesh.indices[i]];
+    }
+    // Corner CSR, ascending corner order per vertex (a counting sort keeps it).
+    w.cornerOffsets.assign(m + 1, 0);
+    for (uint32_t t : w.triangles) ++w.cornerOffsets[t + 1];
+    for (size_t i = 0; i < m; ++i) w.cornerOffsets[i + 1] += w.cornerOffsets[i];
+    w.corners.resize(w.triangles.size());
+    std::vector<uint32_t> fill(w.cornerOffsets.begin(), w.cornerOffsets.end() - 1);
+    for (size_t c = 0; c < w.triangles.size(); ++c) w.corners[fill[w.triangles[c]]++] = uint32_t(c);
+    // Vertex adjacency from the corners.
+    w.neighbourOffsets.assign(m + 1, 0);
+    std::vector<uint32_t> nb;
+    for (size_t i = 0; i < m; ++i) {
+      nb.clear();
+      for (uint32_t k = w.cornerOffsets[i]; k < w.cornerOffsets[i + 1]; ++k) {
+        uint32_t c = w.corners[k], f = c / 3 * 3, j = c % 3;
+        nb.push_back(w.triangles[f + (j + 1) % 3]);
+        nb.push_back(w.triangles[f + (j + 2) % 3]);
+      }
+      std::sort(nb.begin(), nb.end());
+      nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+      w.neighbours.insert(w.neighbours.end(), nb.begin(), nb.end());
+      w.neighbourOffsets[i + 1] = uint32_t(w.neighbours.size());
+    }
+    return w;
+  } catch (const std::bad_alloc&) {
+    return makeError(ErrorCode::OutOfMemory, "out of memory while building the welded mesh");
+  }
+}
+
+} // namespace ar

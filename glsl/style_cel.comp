@@ -1,0 +1,17 @@
+#version 450
+#extension GL_GOOGLE_include_directive : require
+// cel (SPEC section 10): colour = ARM(S).rgb (a gray ARM is uploaded as (g, g, g, 1)).
+layout(local_size_x = 8, local_size_y = 8) in;
+#include "ar_style.glsl"
+layout(set = 0, binding = 0, rg32f) uniform readonly image2D descriptorS;
+layout(set = 0, binding = 1, rgba32f) uniform readonly image2D gbufferNormal;
+layout(set = 0, binding = 2) uniform sampler2D arm;
+layout(set = 0, binding = 3, rgba32f) uniform writeonly image2D outColor;
+void main() {
+  const ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+  if (any(greaterThanEqual(p, imageSize(outColor)))) return;
+  vec3 c = pc.background.rgb;
+  if (imageLoad(gbufferNormal, p).w > 0.5)
+    c = textureLod(arm, armCoord(imageLoad(descriptorS, p).xy), 0.0).rgb;
+  imageStore(outColor, p, vec4(c, 1.0));
+}

@@ -1,0 +1,56 @@
+#pragma once
+/// @file curvedness_pass.hpp
+/// Curvedness (SPEC.md section 6, section 3.2 of the paper), per pixel, from the normal
+/// gradients of NormalGradientPass:
+///   Di Zenzo tensor N11 = ∂x·∂x, N12 = ∂x·∂y, N22 = ∂y·∂y with ∂x = (∂x a1, ∂x a2), ∂y = (∂y a1, ∂y a2);
+///   λ = (N11 + N22)/2 + hypot((N11 − N22)/2, N12) (largest eigenvalue, stable form);
+///   λ_n = σ^(2γ)·λ, L0 = S_αL(λ_n), L = E_β(L0).
+/// One graph pass "Curvedness[σ]" writing λ (R32F, before normalization) and L (R32F).
+/// σ is fixed at creation; γ, αL, β and B are record-time parameters.
+
+#include <memory>
+#include <vector>
+
+#include "engine/descriptor/params.hpp"
+#include "engine/graph/compiled_graph.hpp"
+#include "engine/graph/render_graph.hpp"
+#include "passes/gaussian_taps.hpp"
+
+namespace ar {
+
+class CurvednessPass {
+public:
+  struct Inputs {
+    ImageHandle gradients;  ///< RGBA32F (∂x a1, ∂y a1, ∂x a2, ∂y a2)
+  };
+  struct Outputs {
+    ImageHandle lambda;  ///< R32F λ
+    ImageHandle L;       ///< R32F L
+  };
+
+  /// `sigma` is the scale of the gradients (for σ^(2γ)); params validated.
+  static Result<std::unique_ptr<CurvednessPass>> create(const VulkanContext& ctx, float sigma,
+                                                        const DescriptorParams& params);
+
+  /// Declares the pass; the callbacks capture `this` (see CurvatureSmoothPass::addTo).
+  Outputs addTo(RenderGraph& graph, const Inputs& inputs);
+
+  /// Takes γ, αL, β and B for the next recordings (validated first; on failure nothing changes).
+  Result<void> setParams(const DescriptorParams& params);
+
+  float sigma() const { return sigma_; }
+
+private:
+  struct Push {
+    float lambdaScale;  // σ^(2γ)·K/αL
+    float expBeta;      // exp(β)
+  };
+  CurvednessPass() = default;
+
+  float sigma_ = 0.0f;
+  ComputeKernel kernel_;
+  Push push_{};
+  std::vector<std::unique_ptr<VkDescriptorSet>> sets_;
+};
+
+} // namespace ar

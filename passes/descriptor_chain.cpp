@@ -1,0 +1,106 @@
+#include "passes/descriptor_chain.hpp"
+
+namespace ar {
+
+Result<std::unique_ptr<DescriptorChain>> DescriptorChain::create(const VulkanContext& ctx, const DescriptorParams& params) {
+  AR_TRY(validate(params));
+  std::unique_ptr<DescriptorChain> chain(new DescriptorChain());
+  chain->params_ = params;
+  const std::vector<float> sigmas = params.lod == LodMode::Off ? std::vector<float>{params.sigma} : lodScales(params);
+  for (float s : sigmas) {
+    Level lv;
+    auto taps = GaussianTaps::create(ctx, s);
+    if (!taps) return taps.error();
+    lv.taps = *taps;
+    auto smooth = CurvatureSmoothPass::create(ctx, lv.taps, params);
+    if (!smooth) return smooth.error();
+    auto gradient = NormalGradientPass::create(ctx, lv.taps);
+    if (!gradient) return gradient.error();
+    auto curvedness = CurvednessPass::create(ctx, s, params);
+    if (!curvedness) return curvedness.error();
+    auto combine = DescriptorCombinePass::create(ctx, s, params);
+    if (!combine) return combine.error();
+    lv.smooth = std::move(*smooth);
+    lv.gradient = std::move(*gradient);
+    lv.curvedness = std::move(*curvedness);
+    lv.combine = std::move(*combine);
+    chain->levels_.push_back(std::move(lv));
+  }
+  auto lod = LodBlendPass::create(ctx, params);
+  if (!lod) return lod.error();
+  chain->lod_ = std::move(*lod);
+  return chain;
+}
+
+std::vector<float> DescriptorChain::scales() const {
+  std::vector<float> s;
+  for (const Level& lv : levels_) s.push_back(lv.taps->sigma());
+  return s;
+}
+
+Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBufferImages& gbuffer, ImageHandle sigmaMap) {
+  if (!gbuffer.normal.valid() || !gbuffer.curvature.valid())
+    return makeError(ErrorCode::InvalidArgument, "DescriptorChain::addTo needs the G-buffer's normal and curvature images");
+  DescriptorImages out;
+  for (Level& lv : levels_) {
+    DescriptorLevelImages li;
+    li.sigma = lv.taps->sigma();
+    li.smoothedCurvature = lv.smooth->addTo(graph, {gbuffer.curvature}).smoothed;
+    li.gradients = lv.gradient->addTo(graph, {gbuffer.normal}).gradients;
+    const CurvednessPass::Outputs c = lv.curvedness->addTo(graph, {li.gradients});
+    li.lambda = c.lambda;
+    li.L = c.L;
+    li.S = lv.combine->addTo(graph, {li.smoothedCurvature, li.L}).S;
+    out.levels.push_back(li);
+  }
+  auto sigma = lod_->addTargetSigma(graph, {gbuffer.curvature, sigmaMap});
+  if (!sigma) return sigma.error();
+  out.sigma = *sigma;
+  if (params_.lod == LodMode::Off) {
+    const DescriptorLevelImages& only = out.levels.front();
+    out.smoothedCurvature = only.smoothedCurvature;
+    out.lambda = only.lambda;
+    out.L = only.L;
+    out.S = only.S;
+    return out;
+  }
+  std::vector<ImageHandle> S, k, lambda, L;
+  for (const DescriptorLevelImages& li : out.levels) {
+    S.push_back(li.S);
+    k.push_back(li.smoothedCurvature);
+    lambda.push_back(li.lambda);
+    L.push_back(li.L);
+  }
+  auto bS = lod_->addBlend(graph, "S", out.sigma, S, VK_FORMAT_R32G32_SFLOAT);
+  if (!bS) return bS.error();
+  auto bk = lod_->addBlend(graph, "k1s,k2s", out.sigma, k, VK_FORMAT_R32G32_SFLOAT);
+  if (!bk) return bk.error();
+  auto bl = lod_->addBlend(graph, "lambda", out.sigma, lambda, VK_FORMAT_R32_SFLOAT);
+  if (!bl) return bl.error();
+  auto bL = lod_->addBlend(graph, "L", out.sigma, L, VK_FORMAT_R32_SFLOAT);
+  if (!bL) return bL.error();
+  out.S = *bS;
+  out.smoothedCurvature = *bk;
+  out.lambda = *bl;
+  out.L = *bL;
+  return out;
+}
+
+Result<void> DescriptorChain::setParams(const DescriptorParams& p) {
+  AR_TRY(validate(p));
+  if (p.lod == LodMode::Off && params_.lod == LodMode::Off && p.sigma != params_.sigma)
+    return makeError(ErrorCode::InvalidArgument, "sigma = " + sigmaLabel(p.sigma) + ": without LOD the Gaussian scale (" +
+                                                     sigmaLabel(params_.sigma) + ") is fixed by the graph; create a new chain");
+  // Every check first, so that a refusal changes nothing; the passes' own checks cannot fail
+  // after these (same validation, and the LOD checks are the LodBlendPass's).
+  AR_TRY(lod_->setParams(p));
+  for (Level& lv : levels_) {
+    AR_TRY(lv.smooth->setParams(p));
+    AR_TRY(lv.curvedness->setParams(p));
+    AR_TRY(lv.combine->setParams(p));
+  }
+  params_ = p;
+  return {};
+}
+
+} // namespace ar

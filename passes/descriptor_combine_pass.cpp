@@ -1,0 +1,52 @@
+#include "passes/descriptor_combine_pass.hpp"
+
+namespace ar {
+
+Result<std::unique_ptr<DescriptorCombinePass>> DescriptorCombinePass::create(const VulkanContext& ctx, float sigma,
+                                                                             const DescriptorParams& params) {
+  std::unique_ptr<DescriptorCombinePass> pass(new DescriptorCombinePass());
+  pass->sigma_ = sigma;
+  AR_TRY(pass->setParams(params));
+  constexpr VkDescriptorType bindings[] = {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+                                           VK_DESCRIPTOR_TYPE_STORAGE_IMAGE};
+  auto k = ComputeKernel::create(ctx, "descriptor_combine.comp", bindings, sizeof(Push), kMaxGraphsPerPass);
+  if (!k) return k.error();
+  pass->kernel_ = std::move(*k);
+  return pass;
+}
+
+Result<void> DescriptorCombinePass::setParams(const DescriptorParams& params) {
+  AR_TRY(validate(params));
+  push_.epsilon = params.epsilon;
+  return {};
+}
+
+DescriptorCombinePass::Outputs DescriptorCombinePass::addTo(RenderGraph& graph, const Inputs& in) {
+  const float s = sigma_;
+  Outputs out;
+  out.S = graph.createImage(scaledName("S", s), {VK_FORMAT_R32G32_SFLOAT});
+  sets_.push_back(std::make_unique<VkDescriptorSet>(VK_NULL_HANDLE));
+  VkDescriptorSet* set = sets_.back().get();
+  const ImageHandle k = in.smoothed, L = in.L, S = out.S;
+  graph.addPass(scaledName("DescriptorCombine", s), PassType::Compute)
+      .read(k, Access::StorageReadCompute)
+      .read(L, Access::StorageReadCompute)
+      .write(S, Access::StorageWriteCompute)
+      .onSetup([this, set, k, L, S](PassResources& res) -> Result<void> {
+        auto s = kernel_.allocateSet();
+        if (!s) return s.error();
+        *set = *s;
+        kernel_.writeImage(*set, 0, res.view(k));
+        kernel_.writeImage(*set, 1, res.view(L));
+        kernel_.writeImage(*set, 2, res.view(S));
+        return {};
+      })
+      .onRecord([this, set, S](PassRecordContext& rc) {
+        const VkExtent2D e = rc.extent(S);
+        kernel_.dispatch(rc.cmd(), *set, &push_, sizeof(Push), groupCount(e.width, kWorkgroupEdge),
+                         groupCount(e.height, kWorkgroupEdge));
+      });
+  return out;
+}
+
+} // namespace ar

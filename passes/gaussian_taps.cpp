@@ -1,0 +1,53 @@
+#include "passes/gaussian_taps.hpp"
+
+#include <cstdio>
+
+#include "engine/descriptor/params.hpp"
+#include "engine/vk/transfer.hpp"
+
+namespace ar {
+
+std::vector<float> gaussianTapTable(float sigma) {
+  const std::vector<float> g = gaussianWeights(sigma);
+  const std::vector<float> d = gaussianDerivativeWeights(sigma);
+  const int r = gaussianRadius(sigma);
+  const int rows = 2 * kFilterMaxRadius + kFilterBlock;
+  std::vector<float> table(static_cast<size_t>(rows) * 16, 0.0f);
+  for (int i = 0; i < 2 * r + kFilterBlock; ++i)
+    for (int o = 0; o < kFilterBlock; ++o) {
+      const int k = o + 2 * r - i;
+      if (k < 0 || k > 2 * r) continue;
+      const size_t base = static_cast<size_t>(i) * 16 + static_cast<size_t>(o);
+      table[base] = g[static_cast<size_t>(k)];
+      table[base + 8] = d[static_cast<size_t>(k)];
+    }
+  return table;
+}
+
+Result<std::shared_ptr<GaussianTaps>> GaussianTaps::create(const VulkanContext& ctx, float sigma) {
+  if (!(sigma >= kSigmaLowest && sigma <= kSigmaHighest))
+    return makeError(ErrorCode::InvalidArgument, "Gaussian scale sigma = " + sigmaLabel(sigma) + " is outside [0.5, 64]");
+  const std::vector<float> table = gaussianTapTable(sigma);
+  auto buffer = createBufferWithData(ctx, table.data(), table.size() * sizeof(float), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
+  if (!buffer) return buffer.error();
+  auto taps = std::make_shared<GaussianTaps>();
+  taps->sigma_ = sigma;
+  taps->radius_ = gaussianRadius(sigma);
+  taps->buffer_ = std::move(*buffer);
+  return taps;
+}
+
+std::string sigmaLabel(float sigma) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", static_cast<double>(sigma));
+  return buf;
+}
+
+std::string scaledName(const char* base, float sigma) {
+  // Built by appending: GCC 12's -Wrestrict misfires on `"literal" + std::string`.
+  std::string name(base);
+  name.append(1, '[').append(sigmaLabel(sigma)).append(1, ']');
+  return name;
+}
+
+} // namespace ar

@@ -1,0 +1,66 @@
+#pragma once
+/// @file gaussian_taps.hpp
+/// The weight table of the blocked separable Gaussian filters (glsl/ar_gaussian.glsl) and the
+/// small dispatch helpers the descriptor passes share.
+///
+/// A filter invocation computes kFilterBlock consecutive outputs along the filter direction
+/// from the 2R + kFilterBlock samples they share. The table has one row per sample i and, per
+/// row, the weight of that sample for each of the block's outputs, for the smoothing kernel g
+/// and the derivative kernel g' of SPEC section 4 (zero where the tap falls outside −R..R), so
+/// the shader's inner loop is branch-free and reads four vec4 per sample:
+///   row i = { g[o = 0..3], g[o = 4..7], g'[o = 0..3], g'[o = 4..7] },
+///   weight(i, o) = h[o + 2R − i] for 0 ≤ o + 2R − i ≤ 2R, else 0 (h stored at index t + R).
+/// The table is sized for the largest radius (R = 192, σ = 64: 25 KiB), so one uniform-block
+/// declaration serves every σ; R itself is the kernels' specialization constant 0.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "engine/vk/pipeline.hpp"
+#include "engine/vk/resources.hpp"
+
+namespace ar {
+
+/// Outputs per invocation along the filter direction (AR_BLOCK in glsl/ar_gaussian.glsl).
+inline constexpr int kFilterBlock = 8;
+/// Largest kernel radius, ceil(3 · 64) (AR_MAX_RADIUS in glsl/ar_gaussian.glsl).
+inline constexpr int kFilterMaxRadius = 192;
+/// Workgroup edge of every descriptor kernel (local_size 8 × 8).
+inline constexpr uint32_t kWorkgroupEdge = 8;
+/// Descriptor sets each kernel's pool holds: how many graphs one pass object may be added to.
+inline constexpr uint32_t kMaxGraphsPerPass = 8;
+
+/// The expanded table as floats (4 · (2·192 + 8) vec4), for σ in [0.5, 64]. Exposed for tests.
+std::vector<float> gaussianTapTable(float sigma);
+
+/// The table of one σ in a uniform buffer, shared by the filter passes of that scale.
+class GaussianTaps {
+public:
+  /// Builds and uploads the table; InvalidArgument when σ is outside [0.5, 64].
+  static Result<std::shared_ptr<GaussianTaps>> create(const VulkanContext& ctx, float sigma);
+
+  float sigma() const { return sigma_; }
+  int radius() const { return radius_; }
+  VkBuffer buffer() const { return buffer_.handle(); }
+  /// The specialization constant (id 0 = R) of the filter kernels.
+  SpecConstant radiusConstant() const { return SpecConstant{0, static_cast<uint32_t>(radius_)}; }
+
+private:
+  float sigma_ = 0.0f;
+  int radius_ = 0;
+  Buffer buffer_;
+};
+
+/// Groups for a filter along x (kFilterBlock outputs per invocation along x).
+inline uint32_t horizontalGroupsX(uint32_t width) { return groupCount(groupCount(width, kFilterBlock), kWorkgroupEdge); }
+/// Groups for a filter along y (kFilterBlock outputs per invocation along y).
+inline uint32_t verticalGroupsY(uint32_t height) { return groupCount(groupCount(height, kFilterBlock), kWorkgroupEdge); }
+
+/// "2", "0.5", "1.41421": σ as it appears in pass and image names.
+std::string sigmaLabel(float sigma);
+/// "base[σ]": the name of a pass or image of one scale.
+std::string scaledName(const char* base, float sigma);
+
+} // namespace ar

@@ -1,0 +1,138 @@
+#include "passes/lod_blend_pass.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ar {
+
+namespace {
+constexpr uint32_t kMaxLevels = 8;
+constexpr VkDescriptorType S = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+constexpr VkDescriptorType kSigmaBindings[] = {S, S, S};
+constexpr VkDescriptorType kBlendBindings[] = {S, S, S, S, S, S, S, S, S, S};  // σ, 8 levels, out
+}
+
+Result<std::unique_ptr<LodBlendPass>> LodBlendPass::create(const VulkanContext& ctx, const DescriptorParams& params) {
+  AR_TRY(validate(params));
+  std::unique_ptr<LodBlendPass> pass(new LodBlendPass());
+  pass->params_ = params;
+  if (params.lod != LodMode::Off) pass->scales_ = lodScales(params);
+  for (uint32_t j = 0; j < kMaxLevels; ++j) {
+    const size_t k = std::min<size_t>(j, pass->scales_.empty() ? 0 : pass->scales_.size() - 1);
+    pass->blendPush_.logScale[j] = pass->scales_.empty() ? 0.0f : std::log(pass->scales_[k]);
+  }
+  AR_TRY(pass->setParams(params));
+  // The map variant is the only one with a map binding (passes/lod_sigma.glsl).
+  const char* sigmaShader = params.lod == LodMode::Map ? "lod_sigma_map.comp" : "lod_sigma.comp";
+  auto sk = ComputeKernel::create(ctx, sigmaShader, kSigmaBindings, sizeof(SigmaPush), kMaxGraphsPerPass);
+  if (!sk) return sk.error();
+  pass->sigmaKernel_ = std::move(*sk);
+  if (!pass->scales_.empty()) {
+    // Four blends per graph (S, k̂*, λ, L), shared between the two kernels.
+    const SpecConstant spec[] = {{0, static_cast<uint32_t>(pass->scales_.size())}};
+    auto rg = ComputeKernel::create(ctx, "lod_blend_rg.comp", kBlendBindings, sizeof(BlendPush), 2 * kMaxGraphsPerPass, spec);
+    if (!rg) return rg.error();
+    auto r = ComputeKernel::create(ctx, "lod_blend_r.comp", kBlendBindings, sizeof(BlendPush), 2 * kMaxGraphsPerPass, spec);
+    if (!r) return r.error();
+    pass->blendRG_ = std::move(*rg);
+    pass->blendR_ = std::move(*r);
+  }
+  return pass;
+}
+
+Result<void> LodBlendPass::setParams(const DescriptorParams& p) {
+  AR_TRY(validate(p));
+  const DescriptorParams& old = params_;
+  if ((p.lod == LodMode::Off) != (old.lod == LodMode::Off))
+    return makeError(ErrorCode::InvalidArgument, std::string("lod = ") + lodModeName(p.lod) +
+                                                     ": switching the LOD blend on or off (was " + lodModeName(old.lod) +
+                                                     ") needs a new graph");
+  if ((p.lod == LodMode::Map) != (old.lod == LodMode::Map))
+    return makeError(ErrorCode::InvalidArgument, std::string("lod = ") + lodModeName(p.lod) +
+                                                     ": switching to or from the sigma map (was " + lodModeName(old.lod) +
+                                                     ") needs a new graph");
+  if (p.lod != LodMode::Off &&
+      (p.scales != old.scales || p.sigmaMin != old.sigmaMin || p.sigmaMax != old.sigmaMax))
+    return makeError(ErrorCode::InvalidArgument,
+                     "scales, sigmaMin and sigmaMax fix the LOD pipelines: changing them needs a new graph");
+  params_ = p;
+  SigmaPush& s = sigmaPush_;
+  s.mode = p.lod == LodMode::Off ? static_cast<int32_t>(LodMode::Uniform) : static_cast<int32_t>(p.lod);
+  s.sigma = p.sigma;
+  s.depthNear = p.depthNear;
+  s.depthFar = p.depthFar;
+  s.sigmaNear = p.sigmaNear;
+  s.sigmaFar = p.sigmaFar;
+  s.focusX = p.focusX;
+  s.focusY = p.focusY;
+  s.focusRadius = p.focusRadius;
+  s.sigmaMin = p.sigmaMin;
+  s.sigmaMax = p.sigmaMax;
+  return {};
+}
+
+Result<ImageHandle> LodBlendPass::addTargetSigma(RenderGraph& graph, const SigmaInputs& in) {
+  if (params_.lod == LodMode::Map && !in.sigmaMap.valid())
+    return makeError(ErrorCode::InvalidArgument, "lod = map needs a sigma map image");
+  const ImageHandle sigma = graph.createImage("sigma", {VK_FORMAT_R32_SFLOAT});
+  const ImageHandle map = params_.lod == LodMode::Map ? in.sigmaMap : ImageHandle{};
+  const ImageHandle curvature = in.curvature;
+  sets_.push_back(std::make_unique<VkDescriptorSet>(VK_NULL_HANDLE));
+  VkDescriptorSet* set = sets_.back().get();
+  PassBuilder b = graph.addPass("LodSigma", PassType::Compute);
+  b.read(curvature, Access::StorageReadCompute);
+  if (map.valid()) b.read(map, Access::StorageReadCompute);
+  b.write(sigma, Access::StorageWriteCompute)
+      .onSetup([this, set, curvature, map, sigma](PassResources& res) -> Result<void> {
+        auto s = sigmaKernel_.allocateSet();
+        if (!s) return s.error();
+        *set = *s;
+        sigmaKernel_.writeImage(*set, 0, res.view(curvature));
+        if (map.valid()) sigmaKernel_.writeImage(*set, 1, res.view(map));
+        sigmaKernel_.writeImage(*set, 2, res.view(sigma));
+        return {};
+      })
+      .onRecord([this, set, sigma](PassRecordContext& rc) {
+        const VkExtent2D e = rc.extent(sigma);
+        sigmaKernel_.dispatch(rc.cmd(), *set, &sigmaPush_, sizeof(SigmaPush), groupCount(e.width, kWorkgroupEdge),
+                              groupCount(e.height, kWorkgroupEdge));
+      });
+  return sigma;
+}
+
+Result<ImageHandle> LodBlendPass::addBlend(RenderGraph& graph, const std::string& name, ImageHandle sigma,
+                                           std::span<const ImageHandle> levels, VkFormat format) {
+  if (scales_.empty()) return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": the LOD blend is off");
+  if (levels.size() != scales_.size())
+    return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": " + std::to_string(levels.size()) +
+                                                     " levels for " + std::to_string(scales_.size()) + " scales");
+  if (format != VK_FORMAT_R32G32_SFLOAT && format != VK_FORMAT_R32_SFLOAT)
+    return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": levels must be RG32F or R32F");
+  ComputeKernel* kernel = format == VK_FORMAT_R32G32_SFLOAT ? &blendRG_ : &blendR_;
+  const ImageHandle out = graph.createImage(name, {format});
+  std::vector<ImageHandle> lv(levels.begin(), levels.end());
+  sets_.push_back(std::make_unique<VkDescriptorSet>(VK_NULL_HANDLE));
+  VkDescriptorSet* set = sets_.back().get();
+  PassBuilder b = graph.addPass("LodBlend." + name, PassType::Compute);
+  b.read(sigma, Access::StorageReadCompute);
+  for (ImageHandle l : lv) b.read(l, Access::StorageReadCompute);
+  b.write(out, Access::StorageWriteCompute)
+      .onSetup([kernel, set, sigma, lv, out](PassResources& res) -> Result<void> {
+        auto s = kernel->allocateSet();
+        if (!s) return s.error();
+        *set = *s;
+        kernel->writeImage(*set, 0, res.view(sigma));
+        for (uint32_t j = 0; j < kMaxLevels; ++j)  // unused bindings repeat the last level
+          kernel->writeImage(*set, 1 + j, res.view(lv[std::min<size_t>(j, lv.size() - 1)]));
+        kernel->writeImage(*set, 1 + kMaxLevels, res.view(out));
+        return {};
+      })
+      .onRecord([this, kernel, set, out](PassRecordContext& rc) {
+        const VkExtent2D e = rc.extent(out);
+        kernel->dispatch(rc.cmd(), *set, &blendPush_, sizeof(BlendPush), groupCount(e.width, kWorkgroupEdge),
+                         groupCount(e.height, kWorkgroupEdge));
+      });
+  return out;
+}
+
+} // namespace ar

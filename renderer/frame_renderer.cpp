@@ -1,0 +1,258 @@
+#include "renderer/frame_renderer.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+#include "engine/scene/gpu_mesh.hpp"
+#include "engine/vk/transfer.hpp"
+#include "passes/descriptor_chain.hpp"
+#include "passes/gbuffer_pass.hpp"
+#include "passes/style_pass.hpp"
+
+namespace ar {
+namespace {
+
+// Which image and component a channel of SPEC.md section 11 comes from.
+enum class Source { Normal, Curvature, Smoothed, Lambda, L, S, Sigma, Relief, Style };
+struct ChannelSource {
+  Source source;
+  uint32_t component;
+  Style style = Style::Cel;
+};
+
+std::map<std::string, ChannelSource> channelTable(const std::vector<Style>& styles) {
+  std::map<std::string, ChannelSource> t{
+      {"N.X", {Source::Normal, 0}},     {"N.Y", {Source::Normal, 1}},   {"N.Z", {Source::Normal, 2}},
+      {"mask", {Source::Normal, 3}},    {"depth", {Source::Curvature, 2}}, {"k1", {Source::Curvature, 0}},
+      {"k2", {Source::Curvature, 1}},   {"k1s", {Source::Smoothed, 0}}, {"k2s", {Source::Smoothed, 1}},
+      {"lambda", {Source::Lambda, 0}},  {"L", {Source::L, 0}},          {"S.X", {Source::S, 0}},
+      {"S.Y", {Source::S, 1}},          {"sigma", {Source::Sigma, 0}},  {"relief", {Source::Relief, 0}},
+  };
+  for (Style s : styles) {
+    const std::string n = styleName(s);
+    t[n + ".R"] = {Source::Style, 0, s};
+    t[n + ".G"] = {Source::Style, 1, s};
+    t[n + ".B"] = {Source::Style, 2, s};
+  }
+  return t;
+}
+
+// Bilinear resample of a σ map to the frame size (first channel), for LodMode::Map.
+std::vector<float> resampleFirstChannel(const Image& img, uint32_t w, uint32_t h) {
+  std::vector<float> out(static_cast<size_t>(w) * h);
+  for (uint32_t y = 0; y < h; ++y)
+    for (uint32_t x = 0; x < w; ++x) {
+      const float u = std::clamp((x + 0.5f) * img.width / w - 0.5f, 0.0f, float(img.width - 1));
+      const float v = std::clamp((y + 0.5f) * img.height / h - 0.5f, 0.0f, float(img.height - 1));
+      const uint32_t x0 = static_cast<uint32_t>(u), y0 = static_cast<uint32_t>(v);
+      const uint32_t x1 = std::min(x0 + 1, img.width - 1), y1 = std::min(y0 + 1, img.height - 1);
+      const float fx = u - x0, fy = v - y0;
+      const float a = img.at(x0, y0) * (1 - fx) + img.at(x1, y0) * fx;
+      const float b = img.at(x0, y1) * (1 - fx) + img.at(x1, y1) * fx;
+      out[static_cast<size_t>(y) * w + x] = a * (1 - fy) + b * fy;
+    }
+  return out;
+}
+
+} // namespace
+
+std::vector<std::string> allChannelNames(const std::vector<Style>& styles) {
+  std::vector<std::string> names = {"N.X", "N.Y", "N.Z", "mask", "depth", "k1", "k2", "k1s",
+                                    "k2s", "lambda", "L", "S.X", "S.Y", "sigma", "relief"};
+  for (Style s : styles)
+    for (const char* c : {".R", ".G", ".B"}) names.push_back(std::string(styleName(s)) + c);
+  return names;
+}
+
+struct FrameRenderer::Impl {
+  const VulkanContext* ctx = nullptr;
+  GpuMesh mesh;
+  std::unique_ptr<GBufferPass> gbuffer;
+  std::unique_ptr<DescriptorChain> chain;
+  std::unique_ptr<StyleStage> styles;
+  DeviceImage sigmaMap;
+  struct Export {
+    std::string channel;
+    ImageHandle image;
+    uint32_t component;
+  };
+  std::vector<Export> exports;
+  std::vector<std::pair<Style, ImageHandle>> styleOutputs;
+};
+
+FrameRenderer::~FrameRenderer() {
+  graph_.reset();  // the graph's callbacks point into impl_'s passes
+  impl_.reset();
+}
+
+Result<std::unique_ptr<FrameRenderer>> FrameRenderer::create(const VulkanContext& ctx, const Mesh& mesh,
+                                                             const FrameConfig& config, const Image* sigmaMap) {
+  const uint32_t maxDim = ctx.properties().limits.maxImageDimension2D;
+  if (config.width == 0 || config.height == 0 || config.width > maxDim || config.height > maxDim)
+    return makeError(ErrorCode::InvalidArgument, "resolution " + std::to_string(config.width) + "x" +
+                                                     std::to_string(config.height) + " is outside the device's limit of 1.." +
+                                                     std::to_string(maxDim) + " per side");
+  AR_TRY(validate(config.descriptor));
+  AR_TRY(validate(config.style));
+  if (config.descriptor.lod == LodMode::Map && (!sigmaMap || !sigmaMap->valid()))
+    return makeError(ErrorCode::InvalidArgument, "LOD mode 'map' needs a sigma map image");
+  if (sigmaMap && config.descriptor.lod == LodMode::Map) {
+    for (size_t i = 0; i < sigmaMap->pixels.size(); i += sigmaMap->channels)
+      if (!std::isfinite(sigmaMap->pixels[i]))
+        return makeError(ErrorCode::InvalidArgument, "the sigma map holds a non-finite value");
+  }
+  const auto table = channelTable(config.styles);
+  std::vector<std::string> wanted = config.channels.empty() ? allChannelNames(config.styles) : config.channels;
+  for (const auto& c : wanted)
+    if (!table.count(c)) return makeError(ErrorCode::InvalidArgument, "unknown channel '" + c + "'");
+
+  // Device memory: a rough upper bound of what the graph holds at once (16 bytes per pixel
+  // per image), checked against the largest heap before anything is allocated.
+  const uint32_t scaleCount = config.descriptor.lod == LodMode::Off ? 1u : static_cast<uint32_t>(config.descriptor.scales);
+  const double images = 8.0 + 6.0 * scaleCount + wanted.size() * 0.25 + config.styles.size() + config.style.levels;
+  const double needBytes = images * 16.0 * config.width * config.height;
+  VkDeviceSize heap = 0;
+  for (uint32_t i = 0; i < ctx.memoryProperties().memoryHeapCount; ++i)
+    heap = std::max(heap, ctx.memoryProperties().memoryHeaps[i].size);
+  if (needBytes > static_cast<double>(heap))
+    return makeError(ErrorCode::OutOfMemory, "resolution " + std::to_string(config.width) + "x" + std::to_string(config.height) +
+                                                 " needs about " + std::to_string(static_cast<long long>(needBytes / (1 << 20))) +
+                                                 " MiB of device memory; the device's largest heap has " +
+                                                 std::to_string(heap >> 20) + " MiB");
+
+  std::unique_ptr<FrameRenderer> fr(new FrameRenderer());
+  fr->config_ = config;
+  fr->impl_ = std::make_unique<Impl>();
+  Impl& im = *fr->impl_;
+  im.ctx = &ctx;
+
+  auto stage = StyleStage::create(ctx, config.style, config.styles);
+  if (!stage) return stage.error();
+  im.styles = std::move(*stage);
+  const uint32_t levels = static_cast<uint32_t>(im.styles->normalLevelCount());
+  if (levels > 0 && mesh.normalLevels.size() < levels)
+    return makeError(ErrorCode::InvalidArgument, "exaggerated shading needs " + std::to_string(levels) +
+                                                     " multi-scale normal levels on the mesh (computeMultiScaleNormals)");
+  auto gm = GpuMesh::upload(ctx, mesh);
+  if (!gm) return gm.error();
+  im.mesh = std::move(*gm);
+  auto gp = GBufferPass::create(ctx, &im.mesh, levels);
+  if (!gp) return gp.error();
+  im.gbuffer = std::move(*gp);
+  auto chain = DescriptorChain::create(ctx, config.descriptor);
+  if (!chain) return chain.error();
+  im.chain = std::move(*chain);
+
+  RenderGraph g(config.width, config.height);
+  const GBufferImages gb = im.gbuffer->addTo(g);
+  ImageHandle sigmaHandle;
+  if (config.descriptor.lod == LodMode::Map) {
+    auto img = DeviceImage::create(ctx, {VK_FORMAT_R32_SFLOAT, config.width, config.height,
+                                         VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT});
+    if (!img) return img.error();
+    im.sigmaMap = std::move(*img);
+    const std::vector<float> texels = resampleFirstChannel(*sigmaMap, config.width, config.height);
+    const ExternalState st = externalStateOf(Access::StorageReadCompute);
+    AR_TRY(uploadImage(ctx, im.sigmaMap.handle(), VK_FORMAT_R32_SFLOAT, config.width, config.height, texels.data(),
+                       texels.size() * sizeof(float), st));
+    ImportedImageDesc d{im.sigmaMap.handle(), im.sigmaMap.view(), VK_FORMAT_R32_SFLOAT, config.width, config.height,
+                        im.sigmaMap.info().usage, st, st};
+    sigmaHandle = g.importImage("host.sigmaMap", d);
+  }
+  auto di = im.chain->addTo(g, gb, sigmaHandle);
+  if (!di) return di.error();
+  auto si = im.styles->addTo(g, di->S, gb);
+  if (!si) return si.error();
+
+  for (const auto& c : wanted) {
+    const ChannelSource& src = table.at(c);
+    ImageHandle h;
+    switch (src.source) {
+      case Source::Normal: h = gb.normal; break;
+      case Source::Curvature: h = gb.curvature; break;
+      case Source::Smoothed: h = di->smoothedCurvature; break;
+      case Source::Lambda: h = di->lambda; break;
+      case Source::L: h = di->L; break;
+      case Source::S: h = di->S; break;
+      case Source::Sigma: h = di->sigma; break;
+      case Source::Relief: h = si->relief; break;
+      case Source::Style: h = si->of(src.style); break;
+    }
+    if (!h.valid()) return makeError(ErrorCode::InvalidArgument, "channel '" + c + "' is not produced by this configuration");
+    g.markOutput(h);
+    im.exports.push_back({c, h, src.component});
+  }
+  for (Style s : im.styles->styles()) {
+    g.markOutput(si->of(s));
+    im.styleOutputs.emplace_back(s, si->of(s));
+  }
+
+  CompileOptions co;
+  co.poisonImages = config.poisonImages;
+  co.timestamps = config.timestamps;
+  auto cg = CompiledGraph::compile(ctx, std::move(g), co);
+  if (!cg) return cg.error();
+  fr->graph_ = std::move(*cg);
+  return fr;
+}
+
+void FrameRenderer::setCamera(const Camera& camera) { impl_->gbuffer->setCamera(camera); }
+
+Result<void> FrameRenderer::setParams(const DescriptorParams& descriptor, const StyleParams& style) {
+  AR_TRY(validate(descriptor));
+  AR_TRY(validate(style));
+  AR_TRY(impl_->chain->setParams(descriptor));
+  AR_TRY(impl_->styles->setParams(style));
+  config_.descriptor = descriptor;
+  config_.style = style;
+  return {};
+}
+
+void FrameRenderer::record(VkCommandBuffer cmd) { graph_->record(cmd); }
+
+Result<RenderedFrame> FrameRenderer::render() {
+  const VulkanContext& ctx = *impl_->ctx;
+  AR_TRY(ctx.submitAndWait([&](VkCommandBuffer cmd) { graph_->record(cmd); }));
+  RenderedFrame out;
+  out.width = config_.width;
+  out.height = config_.height;
+  auto t = graph_->timings();
+  if (!t) return t.error();
+  out.timings = std::move(*t);
+  for (const auto& p : out.timings) out.gpuMilliseconds += p.milliseconds;
+
+  const size_t pixels = static_cast<size_t>(out.width) * out.height;
+  std::map<uint32_t, std::vector<float>> cache;
+  auto fetch = [&](ImageHandle h) -> Result<const std::vector<float>*> {
+    auto it = cache.find(h.index);
+    if (it != cache.end()) return &it->second;
+    auto data = readbackImageFloat(ctx, graph_->image(h), graph_->format(h), out.width, out.height,
+                                   externalStateOf(Access::TransferRead));
+    if (!data) return data.error();
+    return &(cache[h.index] = std::move(*data));
+  };
+  for (const auto& e : impl_->exports) {
+    auto data = fetch(e.image);
+    if (!data) return data.error();
+    const uint32_t comps = formatChannels(graph_->format(e.image));
+    ExrChannel ch{e.channel, std::vector<float>(pixels)};
+    for (size_t i = 0; i < pixels; ++i) ch.data[i] = (**data)[i * comps + e.component];
+    out.channels.push_back(std::move(ch));
+  }
+  for (const auto& [style, h] : impl_->styleOutputs) {
+    auto data = fetch(h);
+    if (!data) return data.error();
+    Image img = Image::filled(out.width, out.height, 3);
+    for (size_t i = 0; i < pixels; ++i)
+      for (uint32_t c = 0; c < 3; ++c) img.pixels[i * 3 + c] = (**data)[i * 4 + c];
+    out.styles.emplace_back(style, std::move(img));
+  }
+  for (const auto& ch : out.channels)
+    for (float v : ch.data)
+      if (!std::isfinite(v))
+        return makeError(ErrorCode::Internal, "channel '" + ch.name + "' holds a non-finite value (a pass left it unwritten?)");
+  return out;
+}
+
+} // namespace ar

@@ -1,0 +1,190 @@
+// ar-dump end to end: good runs write predictable, complete files; every kind of bad input
+// gets one clear line on stderr, a non-zero exit and no output file.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "engine/image/exr_writer.hpp"
+#include "engine/image/image_io.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct ToolRun {
+  int exitCode = -1;
+  std::string err, out;
+};
+
+std::string tempDir(const std::string& name) {
+  const fs::path p = fs::temp_directory_path() / ("ar-dump-test-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(p);
+  return p.string();
+}
+
+ToolRun runDump(const std::string& args, const std::string& env = "") {
+  const std::string base = tempDir("capture");
+  fs::create_directories(base);
+  const std::string outFile = base + "/stdout", errFile = base + "/stderr";
+  const std::string cmd = env + " " AR_TOOLS_DIR "/ar-dump " + args + " >" + outFile + " 2>" + errFile + " </dev/null";
+  const int status = std::system(cmd.c_str());
+  ToolRun r;
+  r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  auto slurp = [](const std::string& p) {
+    std::ifstream f(p);
+    return std::string(std::istreambuf_iterator<char>(f), {});
+  };
+  r.out = slurp(outFile);
+  r.err = slurp(errFile);
+  fs::remove_all(base);
+  return r;
+}
+
+size_t filesIn(const std::string& dir) {
+  if (!fs::exists(dir)) return 0;
+  size_t n = 0;
+  for (auto& e : fs::directory_iterator(dir)) n += e.is_regular_file();
+  return n;
+}
+
+TEST(ArDump, DefaultSceneWritesEveryChannelAndStyle) {
+  const std::string dir = tempDir("default");
+  const ToolRun r = runDump("-o " + dir + " --width 96 --height 64 --validation");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  EXPECT_EQ(r.err.find("[vulkan]"), std::string::npos) << "validation message: " << r.err;
+  auto frame = ar::readExrFrame(dir + "/frame_0000.exr");
+  ASSERT_TRUE(frame.ok()) << frame.error().describe();
+  EXPECT_EQ(frame->width, 96u);
+  EXPECT_EQ(frame->height, 64u);
+  for (const char* c : {"N.X", "N.Y", "N.Z", "mask", "depth", "k1", "k2", "k1s", "k2s", "lambda", "L", "S.X", "S.Y",
+                        "sigma", "relief", "cel.R", "cartoon.G", "minimal.B", "exaggerated.R", "descriptor.B"})
+    EXPECT_NE(frame->channel(c), nullptr) << c;
+  for (const char* a : {"ar.sigma", "ar.alpha", "ar.alphaL", "ar.gamma", "ar.beta", "ar.epsilon", "ar.B", "ar.lod",
+                        "ar.sigmaMin", "ar.sigmaMax", "ar.scales", "ar.arm", "ar.light", "ar.view", "ar.projection",
+                        "ar.version"})
+    EXPECT_NE(frame->attribute(a), nullptr) << a;
+  // The scene covers part of the image, and S stays inside the unit disc.
+  const auto* mask = frame->channel("mask");
+  const auto* sx = frame->channel("S.X");
+  const auto* sy = frame->channel("S.Y");
+  ASSERT_TRUE(mask && sx && sy);
+  size_t covered = 0;
+  for (size_t i = 0; i < mask->data.size(); ++i) {
+    covered += mask->data[i] > 0.5f;
+    EXPECT_LE(sx->data[i] * sx->data[i] + sy->data[i] * sy->data[i], 1.0f + 1e-5f);
+  }
+  EXPECT_GT(covered, mask->data.size() / 10);
+  EXPECT_LT(covered, mask->data.size());
+  for (const char* s : {"cel", "cartoon", "minimal", "exaggerated", "descriptor"}) {
+    auto png = ar::loadImage(dir + "/frame_0000_" + s + ".png");
+    ASSERT_TRUE(png.ok()) << s << ": " << png.error().describe();
+    EXPECT_EQ(png->width, 96u);
+  }
+  EXPECT_EQ(filesIn(dir), 6u) << "one EXR and five PNGs, no temporary files";
+  EXPECT_NE(r.out.find("1 frame"), std::string::npos) << r.out;
+  fs::remove_all(dir);
+}
+
+TEST(ArDump, TurntableChannelsAndStylesSelectWhatIsWritten) {
+  const std::string dir = tempDir("turntable");
+  const ToolRun r = runDump("-o " + dir + " --width 48 --height 32 --frames 3 --turntable 90 --style cel,minimal "
+                        "--channels S.X,S.Y,mask --sigma 1.5 --lod focus --focus 10,10 --focus-radius 20");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (int f = 0; f < 3; ++f) {
+    char name[64];
+    std::snprintf(name, sizeof(name), "%s/frame_%04d.exr", dir.c_str(), f);
+    auto frame = ar::readExrFrame(name);
+    ASSERT_TRUE(frame.ok()) << name;
+    EXPECT_EQ(frame->channels.size(), 3u);
+    EXPECT_NE(frame->channel("S.X"), nullptr);
+    EXPECT_EQ(frame->channel("k1"), nullptr);
+    const auto* lod = frame->attribute("ar.lod");
+    ASSERT_NE(lod, nullptr);
+    EXPECT_EQ(std::get<std::string>(lod->value), "focus");
+    std::snprintf(name, sizeof(name), "%s/frame_%04d_minimal.png", dir.c_str(), f);
+    EXPECT_TRUE(fs::exists(name));
+  }
+  EXPECT_EQ(filesIn(dir), 9u);
+  // Not a terminal: one plain progress line per frame.
+  size_t lines = 0;
+  for (size_t p = r.err.find("frame "); p != std::string::npos; p = r.err.find("frame ", p + 1)) ++lines;
+  EXPECT_EQ(lines, 3u) << r.err;
+  fs::remove_all(dir);
+}
+
+TEST(ArDump, ExportsBuiltinTextures) {
+  const std::string dir = tempDir("textures");
+  const ToolRun r = runDump("--export-textures -o " + dir);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  for (const char* n : {"arm-nonplanar.png", "arm-convex.png", "arm-convex-concave.png", "arm-three-tone.png",
+                        "arm-no-planes-no-saddles.png"})
+    EXPECT_TRUE(fs::exists(dir + "/" + n)) << n;
+  fs::remove_all(dir);
+}
+
+struct BadCase {
+  const char* name;
+  std::string args;
+  std::string env;
+  const char* expect;  // a fragment of the one-line message
+};
+
+class ArDumpBadInput : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(ArDumpBadInput, FailsCleanlyWithNoOutput) {
+  const BadCase& c = GetParam();
+  const std::string dir = tempDir(std::string("bad-") + c.name);
+  std::string args = c.args;
+  for (size_t p; (p = args.find("$OUT")) != std::string::npos;) args.replace(p, 4, dir);
+  for (size_t p; (p = args.find("$TMP")) != std::string::npos;) args.replace(p, 4, fs::temp_directory_path().string());
+  const ToolRun r = runDump(args, c.env);
+  EXPECT_NE(r.exitCode, 0) << c.name;
+  EXPECT_LT(r.exitCode, 128) << c.name << ": crashed";
+  EXPECT_NE(r.err.find("ar-dump: error: "), std::string::npos) << c.name << ": " << r.err;
+  EXPECT_NE(r.err.find(c.expect), std::string::npos) << c.name << ": expected '" << c.expect << "' in: " << r.err;
+  size_t errorLines = 0;
+  for (size_t p = r.err.find("error:"); p != std::string::npos; p = r.err.find("error:", p + 1)) ++errorLines;
+  EXPECT_EQ(errorLines, 1u) << r.err;
+  EXPECT_EQ(filesIn(dir), 0u) << c.name << ": left files behind";
+  fs::remove_all(dir);
+}
+
+std::string writeFile(const std::string& name, const std::string& content) {
+  const std::string p = (fs::temp_directory_path() / ("ar-dump-input-" + std::to_string(::getpid()) + "-" + name)).string();
+  std::ofstream(p) << content;
+  return p;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Cases, ArDumpBadInput,
+    ::testing::Values(
+        BadCase{"missing_mesh", "/nonexistent/mesh.obj -o $OUT", "", "nonexistent"},
+        BadCase{"malformed_mesh", writeFile("bad.obj", "v 1 2\nf 1 2 x\nthis is not obj\n") + " -o $OUT", "", "bad.obj"},
+        BadCase{"empty_mesh", writeFile("empty.obj", "# nothing\n") + " -o $OUT", "", "empty.obj"},
+        BadCase{"degenerate_mesh", writeFile("flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n") + " -o $OUT", "", "flat.obj"},
+        BadCase{"unknown_style", "-o $OUT --style watercolor", "", "watercolor"},
+        BadCase{"unknown_arm", "-o $OUT --arm no-such-arm", "", "no-such-arm"},
+        BadCase{"sigma_out_of_range", "-o $OUT --sigma 100", "", "sigma"},
+        BadCase{"negative_alpha", "-o $OUT --alpha -1", "", "alpha"},
+        BadCase{"alpha_not_a_number", "-o $OUT --alpha lots", "", "alpha"},
+        BadCase{"bad_light", "-o $OUT --light 1,2", "", "--light"},
+        BadCase{"zero_light", "-o $OUT --light 0,0,0", "", "light"},
+        BadCase{"bad_lod", "-o $OUT --lod sometimes", "", "sometimes"},
+        BadCase{"map_without_file", "-o $OUT --lod map", "", "--sigma-map"},
+        BadCase{"missing_sigma_map", "-o $OUT --lod map --sigma-map /nonexistent.png", "", "nonexistent"},
+        BadCase{"tiny_resolution", "-o $OUT --width 0 --height 10", "", "resolution"},
+        BadCase{"absurd_resolution", "-o $OUT --width 100000 --height 100000", "", "resolution"},
+        BadCase{"beyond_device_memory", "-o $OUT --width 16384 --height 16384", "", "memory"},
+        BadCase{"unknown_channel", "-o $OUT --channels S.X,bogus", "", "bogus"},
+        BadCase{"unknown_option", "-o $OUT --frobnicate", "", "frobnicate"},
+        BadCase{"bad_elevation", "-o $OUT --elevation 95", "", "elevation"},
+        BadCase{"unwritable_output", "-o " + writeFile("plainfile", "x") + "/sub", "", "output folder"},
+        BadCase{"no_vulkan_device", "-o $OUT --width 32 --height 32", "VK_ICD_FILENAMES=/nonexistent.json", "Vulkan"}),
+    [](const ::testing::TestParamInfo<BadCase>& i) { return std::string(i.param.name); });
+
+} // namespace

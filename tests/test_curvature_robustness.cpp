@@ -1,0 +1,330 @@
+// Defined behaviour on damaged meshes (SPEC.md section 1, "meshes that need care"; the
+// table in docs/OBJECT_SPACE.md), the no-NaN guarantee, thread-count independence and
+// multi-scale normals.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <set>
+
+#include "engine/mesh/curvature.hpp"
+#include "engine/mesh/mesh_repair.hpp"
+#include "engine/mesh/multiscale_normals.hpp"
+#include "engine/mesh/prepare.hpp"
+#include "tests/support/mesh_shapes.hpp"
+
+using namespace ar;
+using namespace ar::test;
+
+namespace {
+
+void expectAllFinite(const Mesh& m) {
+  auto ok = validateMesh(m);
+  ASSERT_TRUE(ok) << ok.error().describe();
+  for (size_t v = 0; v < m.vertexCount(); ++v) {
+    ASSERT_TRUE(std::isfinite(m.k1[v]) && std::isfinite(m.k2[v])) << v;
+    ASSERT_TRUE(std::isfinite(m.positions[v].x) && std::isfinite(m.positions[v].y) && std::isfinite(m.positions[v].z)) << v;
+  }
+}
+
+bool hasWarningContaining(const Mesh& m, const std::string& text) {
+  for (const auto& w : m.report.warnings)
+    if (w.find(text) != std::string::npos) return true;
+  return false;
+}
+
+} // namespace
+
+TEST(CurvatureRobustness, EmptyMeshesAreRefused) {
+  Mesh none;
+  auto r = computeCurvatures(none);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::InvalidMesh);
+
+  Mesh noFaces;
+  noFaces.positions = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+  r = computeCurvatures(noFaces);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::InvalidMesh);
+
+  Mesh partial = noFaces;
+  partial.indices = {0, 1};
+  r = computeCurvatures(partial);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::InvalidMesh);
+}
+
+TEST(CurvatureRobustness, AllDegenerateIsRefused) {
+  Mesh m;
+  m.positions = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}, {0, 1, 0}};
+  m.indices = {0, 1, 2, 3, 3, 3, 0, 0, 1};  // collinear, one-point and two-point faces
+  auto r = computeCurvatures(m);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::InvalidMesh);
+}
+
+TEST(CurvatureRobustness, NanAndInfCoordinatesAreIsolated) {
+  Mesh m = icosphere(1.0, 2);
+  const size_t faces = m.triangleCount();
+  m.positions[5].x = std::numeric_limits<float>::quiet_NaN();
+  m.positions[9].z = std::numeric_limits<float>::infinity();
+  ASSERT_TRUE(computeCurvatures(m));
+  expectAllFinite(m);
+  EXPECT_EQ(m.report.nonFiniteVertices, 2u);
+  EXPECT_EQ(m.report.droppedInvalidFaces, 10u);  // 5 faces around each (valence-5 and -6 vertices differ)
+  EXPECT_LT(m.triangleCount(), faces);
+  EXPECT_EQ(m.k1[5], 0.0f);
+  EXPECT_EQ(m.k1[9], 0.0f);
+  EXPECT_TRUE(hasWarningContaining(m, "NaN"));
+  // The hole's rim is now a boundary.
+  EXPECT_GT(m.report.boundaryEdges, 0u);
+
+  Mesh allNan;
+  allNan.positions.assign(3, glm::vec3(std::numeric_limits<float>::quiet_NaN()));
+  allNan.indices = {0, 1, 2};
+  auto r = computeCurvatures(allNan);
+  ASSERT_FALSE(r);
+  EXPECT_EQ(r.error().code, ErrorCode::InvalidMesh);
+}
+
+TEST(CurvatureRobustness, OutOfRangeIndicesAreDropped) {
+  Mesh m = icosphere(1.0, 2);
+  m.indices.insert(m.indices.end(), {0, 1, 100000});
+  ASSERT_TRUE(computeCurvatures(m));
+  expectAllFinite(m);
+  EXPECT_EQ(m.report.droppedInvalidFaces, 1u);
+  for (uint32_t i : m.indices) ASSERT_LT(i, m.vertexCount());
+}
+
+TEST(CurvatureRobustness, DuplicateFacesAreDroppedAndChangeNothing) {
+  Mesh clean = icosphere(1.0, 3);
+  Mesh dup = clean;
+  // Same faces again, one with the opposite orientation.
+  dup.indices.insert(dup.indices.end(), clean.indices.begin(), clean.indices.begin() + 30);
+  dup.indices.insert(dup.indices.end(), {clean.indices[2], clean.indices[1], clean.indices[0]});
+  ASSERT_TRUE(computeCurvatures(clean));
+  ASSERT_TRUE(computeCurvatures(dup));
+  EXPECT_EQ(dup.report.droppedDuplicateFaces, 11u);
+  EXPECT_EQ(dup.indices, clean.indices);
+  EXPECT_EQ(dup.k1, clean.k1);
+  EXPECT_EQ(dup.k2, clean.k2);
+}
+
+TEST(CurvatureRobustness, ZeroAreaFacesAmongGoodOnesAreDropped) {
+  Mesh m = icosphere(1.0, 3);
+  Mesh ref = m;
+  m.indices.insert(m.indices.end(), {0, 0, 1, 2, 2, 2});
+  // A sliver with three distinct but collinear vertices, added as new vertices.
+  uint32_t base = uint32_t(m.positions.size());
+  m.positions.insert(m.positions.end(), {{5, 5, 5}, {6, 5, 5}, {7, 5, 5}});
+  m.indices.insert(m.indices.end(), {base, base + 1, base + 2});
+  ASSERT_TRUE(computeCurvatures(m));
+  ASSERT_TRUE(computeCurvatures(ref));
+  expectAllFinite(m);
+  EXPECT_EQ(m.report.droppedDegenerateFaces, 3u);
+  EXPECT_EQ(m.report.unreferencedVertices, 3u);
+  for (size_t v = 0; v < ref.vertexCount(); ++v) ASSERT_EQ(m.k1[v], ref.k1[v]);
+}
+
+TEST(CurvatureRobustness, NonManifoldFanIsKept) {
+  // Three half-discs sharing the edge (0,1) (a "book" of three pages), plus a bow-tie vertex.
+  Mesh m;
+  m.positions = {{0, 0, 0}, {0, 0, 1}, {1, 0, 0.5f}, {-0.5f, 0.8f, 0.5f}, {-0.5f, -0.8f, 0.5f},
+                 {0, 0, 2}, {1, 0, 3}, {-1, 0.2f, 3}};
+  m.indices = {0, 1, 2, 1, 0, 3, 0, 1, 4, 1, 6, 5, 1, 7, 5};
+  // Vertex 1 joins the book and a separate fan through edge (1,5) only: faces 3 and 4 share
+  // edge (1,5), so 1 has two fans -> non-manifold vertex.
+  ASSERT_TRUE(computeCurvatures(m));
+  expectAllFinite(m);
+  EXPECT_EQ(m.report.nonManifoldEdges, 1u);
+  EXPECT_GE(m.report.nonManifoldVertices, 1u);
+  EXPECT_TRUE(hasWarningContaining(m, "non-manifold"));
+  EXPECT_EQ(m.triangleCount(), 5u);
+}
+
+TEST(CurvatureRobustness, IsolatedAndUnreferencedVertices) {
+  Mesh m = icosphere(1.0, 2);
+  const size_t n = m.vertexCount();
+  m.positions.push_back({10, 10, 10});    // isolated, far away
+  m.positions.push_back(m.positions[0]);  // unreferenced copy of a used vertex: welds to it
+  ASSERT_TRUE(computeCurvatures(m));
+  expectAllFinite(m);
+  EXPECT_EQ(m.report.unreferencedVertices, 1u);
+  EXPECT_EQ(m.k1[n], 0.0f);
+  EXPECT_EQ(m.k2[n], 0.0f);
+  EXPECT_EQ(m.weldedIndex[n + 1], 0u);
+  EXPECT_EQ(m.k1[n + 1], m.k1[0]);
+  EXPECT_TRUE(hasWarningContaining(m, "used by no face"));
+}
+
+TEST(CurvatureRobustness, BrokenSuppliedNormalsAreRecomputed) {
+  ShapeOptions exact;
+  exact.analyticNormals = true;
+  Mesh m = icosphere(1.0, 3, exact);
+  m.normals[3] = glm::vec3(0.0f);
+  m.normals[4] = glm::vec3(std::numeric_limits<float>::quiet_NaN());
+  ASSERT_TRUE(computeCurvatures(m));
+  expectAllFinite(m);
+  EXPECT_EQ(m.report.repairedNormals, 2u);
+  EXPECT_EQ(m.report.computedNormals, 0u);
+}
+
+TEST(CurvatureRobustness, NeedleAndNearDegenerateTrianglesStayFinite) {
+  // Random-diagonal grid with extreme jitter plus a row of needles on the seam.
+  ShapeOptions wild;
+  wild.jitter = 0.49;
+  wild.randomDiagonals = true;
+  Mesh m = torus(1.0, 0.3, 64, 32, wild);
+  uint32_t base = uint32_t(m.positions.size());
+  for (int i = 0; i < 10; ++i) m.positions.push_back({3.0f + float(i), 0, 1e-6f * float(i % 2)});
+  for (uint32_t i = 0; i + 2 < 10; ++i) m.indices.insert(m.indices.end(), {base + i, base + i + 1, base + i + 2});
+  ASSERT_TRUE(computeCurvatures(m));
+  expectAllFinite(m);
+}
+
+TEST(CurvatureRobustness, RepairIsIdempotent) {
+  Mesh m = icosphere(1.0, 2);
+  m.indices.insert(m.indices.end(), {0, 1, 100000, 0, 0, 1});
+  ASSERT_TRUE(repairMesh(m));
+  MeshReport first = m.report;
+  auto indices = m.indices;
+  ASSERT_TRUE(repairMesh(m));
+  EXPECT_EQ(m.indices, indices);
+  EXPECT_EQ(m.report.warnings, first.warnings);
+  EXPECT_EQ(m.report.droppedInvalidFaces, first.droppedInvalidFaces);
+}
+
+TEST(CurvatureRobustness, WeldingUsesRelativeTolerance) {
+  // Two copies of a vertex 1e-8 apart on a mesh of size 1e6 must weld; 1e-3 apart on a unit
+  // mesh must not.
+  std::vector<glm::vec3> big = {{0, 0, 0}, {1e6f, 1e6f, 1e6f}, {0.5e6f, 0.5e6f, 0.5e6f}, {0.5e6f, 0.5e6f, 0.5e6f + 0.5f}};
+  auto w = weldPositions(big, 1e-6 * std::sqrt(3.0) * 1e6);
+  EXPECT_EQ(w[3], 2u);
+  std::vector<glm::vec3> small = {{0, 0, 0}, {1, 1, 1}, {0.5f, 0.5f, 0.5f}, {0.5f, 0.5f, 0.501f}};
+  auto s = weldPositions(small, 1e-6 * std::sqrt(3.0));
+  EXPECT_EQ(s[3], 3u);
+}
+
+TEST(CurvatureRobustness, ThreadCountDoesNotChangeResults) {
+  ShapeOptions irregular;
+  irregular.jitter = 0.3;
+  irregular.randomDiagonals = true;
+  Mesh a = torus(1.0, 0.4, 96, 48, irregular);
+  Mesh b = a, c = a;
+  CurvatureOptions one, two, three;
+  one.threads = 1;
+  two.threads = 2;
+  three.threads = 3;
+  ASSERT_TRUE(computeCurvatures(a, one));
+  ASSERT_TRUE(computeCurvatures(b, two));
+  ASSERT_TRUE(computeCurvatures(c, three));
+  EXPECT_EQ(a.k1, b.k1);
+  EXPECT_EQ(a.k2, b.k2);
+  EXPECT_EQ(a.d1, b.d1);
+  EXPECT_EQ(a.d2, b.d2);
+  EXPECT_EQ(a.k1, c.k1);
+  EXPECT_EQ(a.autoAlpha, b.autoAlpha);
+  EXPECT_EQ(a.featureSize, b.featureSize);
+  ASSERT_TRUE(computeMultiScaleNormals(a, 3, 1));
+  ASSERT_TRUE(computeMultiScaleNormals(b, 3, 2));
+  EXPECT_EQ(a.normalLevels, b.normalLevels);
+}
+
+TEST(MultiScaleNormals, LevelsWidthsAndSmoothing) {
+  ShapeOptions irregular;
+  irregular.jitter = 0.3;
+  irregular.randomDiagonals = true;
+  Mesh m = torus(1.0, 0.4, 96, 48, irregular);
+  ASSERT_TRUE(computeCurvatures(m));
+  ASSERT_TRUE(computeMultiScaleNormals(m, 4));
+  expectAllFinite(m);
+  ASSERT_EQ(m.normalLevels.size(), 5u);
+  ASSERT_EQ(m.normalLevelWidths.size(), 5u);
+  EXPECT_EQ(m.normalLevels[0], m.normals);
+  EXPECT_EQ(m.normalLevelWidths[0], 0.0f);
+  EXPECT_FLOAT_EQ(m.normalLevelWidths[1], 0.4f * m.featureSize);
+  for (int i = 1; i < 4; ++i) EXPECT_FLOAT_EQ(m.normalLevelWidths[i + 1], std::sqrt(2.0f) * m.normalLevelWidths[i]);
+  // All levels stay close to the exact torus normal (the widths, 0.4 to 1.1 edges, are far
+  // below the tube radius; an edge subtends ≈ 7.5° of the tube): within 5° on average.
+  for (size_t l = 0; l < m.normalLevels.size(); ++l) {
+    double sum = 0;
+    for (size_t v = 0; v < m.vertexCount(); ++v) {
+      glm::dvec3 p(m.positions[v]);
+      glm::dvec3 exact = glm::normalize(p - glm::normalize(glm::dvec3(p.x, p.y, 0)));
+      sum += std::acos(std::min(1.0, glm::dot(exact, glm::dvec3(m.normalLevels[l][v]))));
+    }
+    EXPECT_LT(sum / double(m.vertexCount()), 5.0 * 3.14159265 / 180.0) << "level " << l;
+  }
+  auto bad = computeMultiScaleNormals(m, 0);
+  ASSERT_FALSE(bad);
+  EXPECT_EQ(bad.error().code, ErrorCode::InvalidArgument);
+}
+
+TEST(MultiScaleNormals, PlaneStaysFlat) {
+  Mesh m = planeGrid(1.0, 30);
+  ASSERT_TRUE(computeCurvatures(m));
+  ASSERT_TRUE(computeMultiScaleNormals(m, 4));
+  for (const auto& level : m.normalLevels)
+    for (const auto& n : level) ASSERT_NEAR(n.z, 1.0f, 1e-6f);
+}
+
+// The definition of SPEC.md section 1, written out independently (std::set adjacency, a plain
+// BFS, triangle areas split in thirds are NOT used: the mixed Voronoi area is recomputed
+// here from its own formula), against the estimator on a small irregular torus.
+TEST(MultiScaleNormals, MatchesReferenceDefinition) {
+  ShapeOptions irregular;
+  irregular.jitter = 0.3;
+  irregular.randomDiagonals = true;
+  Mesh m = torus(1.0, 0.4, 32, 16, irregular);
+  ASSERT_TRUE(computeCurvatures(m));
+  ASSERT_TRUE(computeMultiScaleNormals(m, 3, 1));
+  const size_t n = m.vertexCount();
+  std::vector<std::set<uint32_t>> adj(n);
+  std::vector<double> area(n, 0.0);
+  for (size_t f = 0; f < m.triangleCount(); ++f) {
+    uint32_t t[3] = {m.indices[3 * f], m.indices[3 * f + 1], m.indices[3 * f + 2]};
+    glm::dvec3 p[3] = {glm::dvec3(m.positions[t[0]]), glm::dvec3(m.positions[t[1]]), glm::dvec3(m.positions[t[2]])};
+    double A = 0.5 * glm::length(glm::cross(p[1] - p[0], p[2] - p[0]));
+    for (int k = 0; k < 3; ++k) {
+      adj[t[k]].insert(t[(k + 1) % 3]);
+      adj[t[k]].insert(t[(k + 2) % 3]);
+      glm::dvec3 a = p[k], b = p[(k + 1) % 3], c = p[(k + 2) % 3];
+      double angA = std::acos(glm::dot(glm::normalize(b - a), glm::normalize(c - a)));
+      double angB = std::acos(glm::dot(glm::normalize(a - b), glm::normalize(c - b)));
+      double angC = std::acos(glm::dot(glm::normalize(a - c), glm::normalize(b - c)));
+      const double half = 3.14159265358979 / 2;
+      if (angA > half) area[t[k]] += A / 2;
+      else if (angB > half || angC > half) area[t[k]] += A / 4;
+      else area[t[k]] += (glm::dot(c - a, c - a) / std::tan(angB) + glm::dot(b - a, b - a) / std::tan(angC)) / 8;
+    }
+  }
+  for (int level = 1; level <= 3; ++level) {
+    const double s = m.normalLevelWidths[size_t(level)];
+    ASSERT_NEAR(s, 0.4 * m.featureSize * std::pow(std::sqrt(2.0), level - 1), 1e-6 * s);
+    double worst = 0;
+    for (uint32_t p = 0; p < n; ++p) {
+      glm::dvec3 pp(m.positions[p]), np(m.normals[p]), sum(0.0);
+      std::set<uint32_t> seen = {p};
+      std::vector<uint32_t> queue = {p};
+      for (size_t h = 0; h < queue.size(); ++h) {
+        uint32_t q = queue[h];
+        glm::dvec3 nq(m.normals[q]);
+        double d2 = glm::dot(glm::dvec3(m.positions[q]) - pp, glm::dvec3(m.positions[q]) - pp);
+        double w = 1.0 - 0.16 * d2 / (s * s);
+        if (glm::dot(np, nq) > 0) sum += w * w * glm::dot(np, nq) * area[q] * nq;
+        for (uint32_t r : adj[q]) {
+          glm::dvec3 dr = glm::dvec3(m.positions[r]) - pp;
+          if (!seen.count(r) && glm::length(dr) < 2.5 * s) {
+            seen.insert(r);
+            queue.push_back(r);
+          }
+        }
+      }
+      glm::dvec3 expected = glm::normalize(sum);
+      worst = std::max(worst, glm::length(expected - glm::dvec3(m.normalLevels[size_t(level)][p])));
+    }
+    // Float storage of positions/normals and a different summation order: 1e-5.
+    EXPECT_LT(worst, 1e-5) << "level " << level;
+  }
+}

@@ -1,0 +1,669 @@
+// The descriptor compute passes (SPEC.md sections 3-8) on the test device, against the
+// double-precision CPU reference (tests/support/reference.hpp): each pass alone, the whole
+// chain at one scale, the LOD blend in every mode, record-time parameters, refusals.
+//
+// Every GPU test runs on fresh random G-buffers (the seed is printed; AR_TEST_SEED replays
+// it), with validation on and poisoned graph images (an unwritten pixel reads NaN, which no
+// tolerance accepts).
+//
+// Tolerances are per pixel, derived from float32 error bounds (u = 2^-24) and propagated to
+// first order through each formula with the reference's own values, so that they stay tight
+// where the result is well conditioned and loose only where it is not (the direction K*/κ as
+// κ → 0, tanh near its steep part):
+//  - A filter stage sums 2R + 1 products with FMA into a float; its absolute error is at most
+//    (2R + 1)·u·Σ|terms| (Higham's bound, linear in n). For k̂* = num/den both sums see the
+//    same weights and Σ|terms of num| ≤ den, so k̂* errs by at most 2·(2R+1)·u per stage and
+//    stage pair, plus arTanh's 1e-6 relative; we allow tolK = 8(2R+1)u + 2e-6 (|k̂*| ≤ 1).
+//  - The gradients: |a_c| ≤ 1 and Σ|g| = 1, Σ|g'| ≤ 1 (≈ 0.8/σ, ≈ 1 at σ = 0.5), so each of the
+//    two stages errs by ≤ (2R+1)u; tolGrad = 8(2R+1)u + 1e-7 (weights rounded to float: u rel.).
+//  - λ is the squared spectral norm of the 2×2 Jacobian J of (a1, a2): a perturbation Δ of each
+//    entry moves √λ by at most |ΔJ|_F ≤ 2Δ, so |Δλ| ≤ 4Δ√λ + 4Δ² (+ 1e-6 relative for the
+//    float eigenvalue formula).
+//  - L = E_β(tanh(s·λ)), s = σ^(2γ)K/αL: |ΔL| ≤ E'_max·(s·sech²(s·λ_low)·Δλ + 2e-6), with
+//    E'_max = max(e^β, e^−β) and λ_low = max(0, λ − Δλ).
+//  - S = D·L': |ΔS| ≤ ΔL' + L'·2ΔK/κ with ΔL' ≤ ΔL + ΔK(1 + 1.5|L − κ|/ε) (smoothstep' ≤ 1.5/ε),
+//    capped by |S_gpu| + |S_ref| ≤ 2L'(κ + ΔK) + ΔL where the direction is ill-conditioned.
+//  - LOD blend: max of the two levels' tolerances plus 4e-6·|v_{j+1} − v_j| (t from float logs);
+//    σ(p): 1e-5 relative (float smoothstep and distance).
+// That these are tight enough to catch real bugs is shown by TolerancesRejectWrongScaleAndSign:
+// the GPU output compared with the reference at 1.1σ, or with the derivative sign flipped,
+// must fail them.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "engine/graph/compiled_graph.hpp"
+#include "engine/vk/transfer.hpp"
+#include "passes/curvature_smooth_pass.hpp"
+#include "passes/curvedness_pass.hpp"
+#include "passes/descriptor_chain.hpp"
+#include "passes/descriptor_combine_pass.hpp"
+#include "passes/gaussian_taps.hpp"
+#include "passes/lod_blend_pass.hpp"
+#include "passes/normal_gradient_pass.hpp"
+#include "tests/support/gpu_fixture.hpp"
+#include "tests/support/gpu_gbuffer.hpp"
+#include "tests/support/random_gbuffer.hpp"
+#include "tests/support/reference.hpp"
+
+namespace ar {
+namespace {
+
+using test::GpuTest;
+using ref::ImageD;
+
+constexpr double kU = 1.0 / 16777216.0;  // 2^-24
+
+const CompileOptions kPoison = [] {
+  CompileOptions o;
+  o.poisonImages = true;
+  return o;
+}();
+
+// --- Tolerances (see the file comment) -----------------------------------------------------
+
+double tolK(int R) { return 8.0 * (2 * R + 1) * kU + 2e-6; }
+double tolGrad(int R) { return 8.0 * (2 * R + 1) * kU + 1e-7; }
+double tolLambda(double lambda, double d) {
+  const double l = std::max(lambda, 0.0);
+  return 4.0 * d * std::sqrt(l) + 4.0 * d * d + 1e-6 * l + 1e-12;
+}
+double emphasisSlopeMax(double beta) { return std::max(std::exp(beta), std::exp(-beta)); }
+double tolL(double lambda, double dLambda, double s, double beta) {
+  const double low = std::max(0.0, lambda - dLambda);
+  const double sech = 1.0 / std::cosh(std::min(s * low, 300.0));
+  return emphasisSlopeMax(beta) * (s * sech * sech * dLambda + 2e-6);
+}
+double lPrime(double kappa, double L, double eps) { return ref::mix(kappa, L, ref::smoothstep(0.0, eps, kappa)); }
+double tolS(double k1, double k2, double L, double dK, double dL, double eps) {
+  const double kappa = std::hypot(k1, k2);
+  const double cap = 2.0 * lPrime(kappa + dK, std::min(1.0, L + dL), eps) + dL + 1e-6;
+  if (kappa <= dK) return cap;
+  const double lp = lPrime(kappa, L, eps);
+  const double dLp = dL + dK * (1.0 + 1.5 * std::abs(L - kappa) / eps);
+  return std::min(cap, dLp + lp * 2.0 * dK / kappa + 1e-6);
+}
+double lambdaScale(const DescriptorParams& p, double sigma) {
+  return std::pow(sigma, 2.0 * p.gamma) * ref::scalingK(p.bits) / p.alphaL;
+}
+
+// --- Comparison ----------------------------------------------------------------------------
+
+// Worst |got − want| / tol over an image channel; NaN counts as infinitely wrong.
+struct Worst {
+  double ratio = 0.0;
+  int x = -1, y = -1;
+  double got = 0.0, want = 0.0, tol = 0.0;
+  std::string describe(const char* what) const {
+    std::ostringstream s;
+    s << what << ": worst error/tolerance " << ratio << " at (" << x << "," << y << "): got " << got << ", want "
+      << want << ", tolerance " << tol;
+    return s.str();
+  }
+};
+
+// got: interleaved texels with `channels` components, channel `ch`; want and tol per pixel.
+template <typename TolFn>
+Worst compare(const std::vector<float>& got, int channels, int ch, const ImageD& want, TolFn tol) {
+  Worst w;
+  for (int y = 0; y < want.h; ++y)
+    for (int x = 0; x < want.w; ++x) {
+      const double g = got[(static_cast<size_t>(y) * want.w + x) * channels + ch];
+      const double r = want.at(x, y);
+      const double t = tol(x, y);
+      const double ratio = std::isnan(g) ? std::numeric_limits<double>::infinity() : std::abs(g - r) / t;
+      if (ratio > w.ratio || (w.x < 0)) w = Worst{ratio, x, y, g, r, t};
+    }
+  return w;
+}
+
+#define EXPECT_WITHIN(worst, what) EXPECT_LE((worst).ratio, 1.0) << (worst).describe(what)
+
+Result<std::vector<float>> readOutput(const CompiledGraph& cg, ImageHandle h) {
+  const VkExtent2D e = cg.extent(h);
+  return readbackImageFloat(cg.context(), cg.image(h), cg.format(h), e.width, e.height,
+                            externalStateOf(Access::TransferRead));
+}
+
+ref::GBuffer freshGBuffer(int w, int h, uint32_t seed, bool garbage = false) {
+  test::RandomGBufferOptions o;
+  o.garbageBackground = garbage;
+  return test::contractGBuffer(test::randomGBuffer(w, h, seed, o), garbage);
+}
+
+DescriptorParams testParams() {
+  DescriptorParams p;
+  p.alphaMode = AlphaMode::Fixed;
+  p.alpha = 2.0f;  // random curvatures reach about 4: the tanh sees its whole range
+  return p;
+}
+
+struct Case {
+  int w, h;
+  float sigma;
+  bool garbage;
+};
+std::string caseTrace(const Case& c) {
+  std::ostringstream s;
+  s << c.w << "x" << c.h << " sigma " << c.sigma << (c.garbage ? " garbage background" : "");
+  return s.str();
+}
+
+// Sizes: odd and non-square (partial blocks and workgroups), a single row block, a single
+// pixel; σ at both ends of its range (at 64, R = 192 exceeds the image: every tap clamps).
+const Case kCases[] = {{37, 23, 2.0f, false}, {64, 9, 0.5f, true}, {1, 1, 1.0f, false}, {70, 52, 64.0f, false}};
+
+// --- CPU-only -------------------------------------------------------------------------------
+
+TEST(GaussianTaps, TableHoldsEachTapOnceForEveryOutputOfTheBlock) {
+  for (float sigma : {0.5f, 1.7f, 64.0f}) {
+    const std::vector<float> t = gaussianTapTable(sigma);
+    const std::vector<float> g = gaussianWeights(sigma), d = gaussianDerivativeWeights(sigma);
+    const int R = gaussianRadius(sigma);
+    for (int o = 0; o < kFilterBlock; ++o) {
+      double sg = 0.0, sd = 0.0, ramp = 0.0;
+      for (int i = 0; i < 2 * kFilterMaxRadius + kFilterBlock; ++i) {
+        sg += t[static_cast<size_t>(i) * 16 + o];
+        sd += t[static_cast<size_t>(i) * 16 + 8 + o];
+        ramp += (i - o) * double(t[static_cast<size_t>(i) * 16 + 8 + o]);  // f = position: sample at i − R, output at o
+      }
+      EXPECT_NEAR(sg, 1.0, 1e-6) << sigma;
+      EXPECT_NEAR(sd, 0.0, 1e-6) << sigma;
+      EXPECT_NEAR(ramp, 1.0, 1e-5) << "ramp response must be +1 (sigma " << sigma << ")";
+      // The centre tap of output o is sample i = R + o.
+      EXPECT_EQ(t[static_cast<size_t>(R + o) * 16 + o], g[static_cast<size_t>(R)]);
+      EXPECT_EQ(t[static_cast<size_t>(R + o + 1) * 16 + 8 + o], d[static_cast<size_t>(R - 1)]);
+    }
+  }
+}
+
+// --- Each pass alone -------------------------------------------------------------------------
+
+TEST_F(GpuTest, CurvatureSmoothingMatchesReference) {
+  for (const Case& c : kCases) {
+    const uint32_t seed = test::freshSeed();
+    SCOPED_TRACE(test::seedTrace(seed) + ", " + caseTrace(c));
+    const ref::GBuffer gb = freshGBuffer(c.w, c.h, seed, c.garbage);
+    DescriptorParams p = testParams();
+    p.alpha = 1.5f;
+    auto up = test::uploadGBuffer(ctx(), gb);
+    AR_ASSERT_OK(up);
+    auto taps = GaussianTaps::create(ctx(), c.sigma);
+    AR_ASSERT_OK(taps);
+    auto pass = CurvatureSmoothPass::create(ctx(), *taps, p);
+    AR_ASSERT_OK(pass);
+    RenderGraph g(static_cast<uint32_t>(c.w), static_cast<uint32_t>(c.h));
+    const GBufferImages gi = up->import(g);
+    const auto out = (*pass)->addTo(g, {gi.curvature});
+    g.markOutput(out.smoothed);
+    auto cg = CompiledGraph::compile(ctx(), std::move(g), kPoison);
+    AR_ASSERT_OK(cg);
+    AR_ASSERT_OK(ctx().submitAndWait([&](VkCommandBuffer cmd) { (*cg)->record(cmd); }));
+    auto k = readOutput(**cg, out.smoothed);
+    AR_ASSERT_OK(k);
+    const auto want = ref::smoothCurvatures(gb, p.alpha, ref::scalingK(p.bits), c.sigma);
+    const double t = tolK(gaussianRadius(c.sigma));
+    EXPECT_WITHIN(compare(*k, 2, 0, want.k1s, [&](int, int) { return t; }), "k1s");
+    EXPECT_WITHIN(compare(*k, 2, 1, want.k2s, [&](int, int) { return t; }), "k2s");
+  }
+}
+
+TEST_F(GpuTest, NormalGradientsMatchReference) {
+  for (const Case& c : kCases) {
+    const uint32_t seed = test::freshSeed();
+    SCOPED_TRACE(test::seedTrace(seed) + ", " + caseTrace(c));
+    const ref::GBuffer gb = freshGBuffer(c.w, c.h, seed, c.garbage);
+    auto up = test::uploadGBuffer(ctx(), gb);
+    AR_ASSERT_OK(up);
+    auto taps = GaussianTaps::create(ctx(), c.sigma);
+    AR_ASSERT_OK(taps);
+    auto pass = NormalGradientPass::create(ctx(), *taps);
+    AR_ASSERT_OK(pass);
+    RenderGraph g(static_cast<uint32_t>(c.w), static_cast<uint32_t>(c.h));
+    const GBufferImages gi = up->import(g);
+    const auto out = (*pass)->addTo(g, {gi.normal});
+    g.markOutput(out.gradients);
+    auto cg = CompiledGraph::compile(ctx(), std::move(g), kPoison);
+    AR_ASSERT_OK(cg);
+    AR_ASSERT_OK(ctx().submitAndWait([&](VkCommandBuffer cmd) { (*cg)->record(cmd); }));
+    auto d = readOutput(**cg, out.gradients);
+    AR_ASSERT_OK(d);
+    const ref::NormalGradients want = ref::normalGradients(gb, c.sigma);
+    const double t = tolGrad(gaussianRadius(c.sigma));
+    auto tol = [&](int, int) { return t; };
+    EXPECT_WITHIN(compare(*d, 4, 0, want.dxa1, tol), "dx a1");
+    EXPECT_WITHIN(compare(*d, 4, 1, want.dya1, tol), "dy a1");
+    EXPECT_WITHIN(compare(*d, 4, 2, want.dxa2, tol), "dx a2");
+    EXPECT_WITHIN(compare(*d, 4, 3, want.dya2, tol), "dy a2");
+  }
+}
+
+// Curvedness alone, on the reference gradients rounded to float (so only its own float math
+// errs: the tensor, the eigenvalue, tanh, emphasis), with non-default γ, αL, β.
+TEST_F(GpuTest, CurvednessMatchesReference) {
+  const uint32_t seed = test::freshSeed();
+  SCOPED_TRACE(test::seedTrace(seed));
+  const int W = 45, H = 31;
+  const float sigma = 3.0f;
+  const ref::GBuffer gb = freshGBuffer(W, H, seed);
+  ref::NormalGradients grad = ref::normalGradients(gb, sigma);
+  for (ImageD* im : {&grad.dxa1, &grad.dya1, &grad.dxa2, &grad.dya2})
+    for (double& v : im->data) v = static_cast<float>(v);
+  for (double beta : {0.0, 1.5}) {
+    SCOPED_TRACE("beta " + std::to_string(beta));
+    DescriptorParams p = testParams();
+    p.gamma = 0.75f;
+    p.alphaL = 0.05f;
+    p.beta = static_cast<float>(beta);
+    auto in = test::uploadFloatImage(ctx(), VK_FORMAT_R32G32B32A32_SFLOAT, W, H,
+                                     test::interleave({&grad.dxa1, &grad.dya1, &grad.dxa2, &grad.dya2}, 4));
+    AR_ASSERT_OK(in);
+    auto pass = CurvednessPass::create(ctx(), sigma, p);
+    AR_ASSERT_OK(pass);
+    RenderGraph g(W, H);
+    const auto out = (*pass)->addTo(g, {in->import(g, "gradients")});
+    g.markOutput(out.lambda);
+    g.markOutput(out.L);
+    auto cg = CompiledGraph::compile(ctx(), std::move(g), kPoison);
+    AR_ASSERT_OK(cg);
+    AR_ASSERT_OK(ctx().submitAndWait([&](VkCommandBuffer cmd) { (*cg)->record(cmd); }));
+    auto lambda = readOutput(**cg, out.lambda);
+    auto L = readOutput(**cg, out.L);
+    AR_ASSERT_OK(lambda);
+    AR_ASSERT_OK(L);
+    const ImageD wantLambda = ref::diZenzoLambda(grad);
+    const double s = lambdaScale(p, sigma), K = ref::scalingK(p.bits);
+    ImageD wantL(W, H);
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x)
+        wantL.at(x, y) = ref::emphasisE(ref::scaling(std::pow(sigma, 2.0 * p.gamma) * wantLambda.at(x, y), p.alphaL, K), p.beta);
+    // λ from exact float inputs: a few roundings, 1e-6 relative (plus a floor for λ ≈ 0).
+    auto tl = [&](int x, int y) { return 1e-6 * wantLambda.at(x, y) + 1e-12; };
+    EXPECT_WITHIN(compare(*lambda, 1, 0, wantLambda, tl), "lambda");
+    EXPECT_WITHIN(compare(*L, 1, 0, wantL, [&](int x, int y) { return tolL(wantLambda.at(x, y), tl(x, y), s, p.beta); }),
+                  "L");
+  }
+}
+
+// Combining alone, on reference k̂* and L rounded to float, with κ spread over [0, 1] so that
+// the smooth transition near κ = 0 (ε) is exercised, and exact zeros.
+TEST_F(GpuTest, DescriptorCombineMatchesReference) {
+  const uint32_t seed = test::freshSeed();
+  SCOPED_TRACE(test::seedTrace(seed));
+  const int W = 29, H = 17;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  ImageD k1(W, H), k2(W, H), L(W, H);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const double kappa = (x + y) % 7 == 0 ? 0.0 : std::pow(unit(rng), 3.0);  // many small κ, some 0
+      const double th = (unit(rng) - 0.5) * 3.2;
+      k1.at(x, y) = static_cast<float>(kappa * std::cos(th));
+      k2.at(x, y) = static_cast<float>(kappa * std::sin(th));
+      L.at(x, y) = static_cast<float>(unit(rng));
+    }
+  DescriptorParams p = testParams();
+  p.epsilon = 0.1f;
+  auto kin = test::uploadFloatImage(ctx(), VK_FORMAT_R32G32_SFLOAT, W, H, test::interleave({&k1, &k2}, 2));
+  auto lin = test::uploadFloatImage(ctx(), VK_FORMAT_R32_SFLOAT, W, H, test::interleave({&L}, 1));
+  AR_ASSERT_OK(kin);
+  AR_ASSERT_OK(lin);
+  auto pass = DescriptorCombinePass::create(ctx(), 1.0f, p);
+  AR_ASSERT_OK(pass);
+  RenderGraph g(W, H);
+  const auto out = (*pass)->addTo(g, {kin->import(g, "k"), lin->import(g, "L")});
+  g.markOutput(out.S);
+  auto cg = CompiledGraph::compile(ctx(), std::move(g), kPoison);
+  AR_ASSERT_OK(cg);
+  AR_ASSERT_OK(ctx().submitAndWait([&](VkCommandBuffer cmd) { (*cg)->record(cmd); }));
+  auto S = readOutput(**cg, out.S);
+  AR_ASSERT_OK(S);
+  ImageD Sx(W, H), Sy(W, H);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) ref::combine(k1.at(x, y), k2.at(x, y), L.at(x, y), 1.0, p.epsilon, Sx.at(x, y), Sy.at(x, y));
+  // Exact float inputs: only the pass's own roundings (a few u on κ, L').
+  auto tol = [&](int x, int y) { return tolS(k1.at(x, y), k2.at(x, y), L.at(x, y), 4 * kU, 4 * kU, p.epsilon); };
+  EXPECT_WITHIN(compare(*S, 2, 0, Sx, tol), "S.x");
+  EXPECT_WITHIN(compare(*S, 2, 1, Sy, tol), "S.y");
+}
+
+// --- The chain -------------------------------------------------------------------------------
+
+struct ChainRun {
+  std::unique_ptr<DescriptorChain> chain;
+  std::unique_ptr<CompiledGraph> graph;
+  DescriptorImages images;
+  test::GpuGBuffer upload;
+  test::UploadedImage sigmaMap;
+};
+
+struct ChainOutputs {
+  std::vector<float> k, lambda, L, S, sigma;
+};
+
+// Builds the chain with every channel exported.
+Result<ChainRun> buildChain(const VulkanContext& ctx, const ref::GBuffer& gb, const DescriptorParams& p,
+                            const ImageD* sigmaMap = nullptr) {
+  ChainRun run;
+  auto chain = DescriptorChain::create(ctx, p);
+  if (!chain) return chain.error();
+  run.chain = std::move(*chain);
+  auto up = test::uploadGBuffer(ctx, gb);
+  if (!up) return up.error();
+  run.upload = std::move(*up);
+  RenderGraph g(static_cast<uint32_t>(gb.w), static_cast<uint32_t>(gb.h));
+  const GBufferImages gi = run.upload.import(g);
+  ImageHandle map;
+  if (sigmaMap) {
+    auto m = test::uploadFloatImage(ctx, VK_FORMAT_R32_SFLOAT, gb.w, gb.h, test::interleave({sigmaMap}, 1));
+    if (!m) return m.error();
+    run.sigmaMap = std::move(*m);
+    map = run.sigmaMap.import(g, "sigmaMap");
+  }
+  auto images = run.chain->addTo(g, gi, map);
+  if (!images) return images.error();
+  run.images = *images;
+  for (ImageHandle h : {images->smoothedCurvature, images->lambda, images->L, images->S, images->sigma}) g.markOutput(h);
+  auto cg = CompiledGraph::compile(ctx, std::move(g), kPoison);
+  if (!cg) return cg.error();
+  run.graph = std::move(*cg);
+  return run;
+}
+
+Result<ChainOutputs> recordAndRead(const VulkanContext& ctx, ChainRun& run) {
+  AR_TRY(ctx.submitAndWait([&](VkCommandBuffer cmd) { run.graph->record(cmd); }));
+  ChainOutputs o;
+  const DescriptorImages& im = run.images;
+  std::vector<float>* dst[] = {&o.k, &o.lambda, &o.L, &o.S, &o.sigma};
+  const ImageHandle src[] = {im.smoothedCurvature, im.lambda, im.L, im.S, im.sigma};
+  for (int i = 0; i < 5; ++i) {
+    auto r = readOutput(*run.graph, src[i]);
+    if (!r) return r.error();
+    *dst[i] = std::move(*r);
+  }
+  return o;
+}
+
+// Per-pixel tolerances of one scale's channels, from the reference's own values.
+struct ScaleTolerance {
+  ImageD k, lambda, L, S;
+};
+ScaleTolerance scaleTolerance(const ref::ScaleChannels& c, const DescriptorParams& p) {
+  const int w = c.k1s.w, h = c.k1s.h;
+  const int R = ref::kernelRadius(c.sigma);
+  const double dK = tolK(R), dG = tolGrad(R), s = lambdaScale(p, c.sigma);
+  ScaleTolerance t{ImageD(w, h, 1, dK), ImageD(w, h), ImageD(w, h), ImageD(w, h)};
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double lam = c.lambda.at(x, y);
+      t.lambda.at(x, y) = tolLambda(lam, dG);
+      t.L.at(x, y) = tolL(lam, t.lambda.at(x, y), s, p.beta);
+      t.S.at(x, y) = tolS(c.k1s.at(x, y), c.k2s.at(x, y), c.L.at(x, y), dK, t.L.at(x, y), p.epsilon);
+    }
+  return t;
+}
+
+// Compares every channel of one scale; returns the worst ratio (for the negative test).
+double checkScale(const ChainOutputs& o, const ref::ScaleChannels& want, const DescriptorParams& p, bool expect) {
+  const ScaleTolerance t = scaleTolerance(want, p);
+  const Worst w[] = {compare(o.k, 2, 0, want.k1s, [&](int x, int y) { return t.k.at(x, y); }),
+                     compare(o.k, 2, 1, want.k2s, [&](int x, int y) { return t.k.at(x, y); }),
+                     compare(o.lambda, 1, 0, want.lambda, [&](int x, int y) { return t.lambda.at(x, y); }),
+                     compare(o.L, 1, 0, want.L, [&](int x, int y) { return t.L.at(x, y); }),
+                     compare(o.S, 2, 0, want.Sx, [&](int x, int y) { return t.S.at(x, y); }),
+                     compare(o.S, 2, 1, want.Sy, [&](int x, int y) { return t.S.at(x, y); })};
+  const char* names[] = {"k1s", "k2s", "lambda", "L", "S.x", "S.y"};
+  double worst = 0.0;
+  for (int i = 0; i < 6; ++i) {
+    if (expect) {
+      EXPECT_WITHIN(w[i], names[i]);
+    }
+    worst = std::max(worst, w[i].ratio);
+  }
+  return worst;
+}
+
+TEST_F(GpuTest, ChainMatchesReferenceAtOneScale) {
+  for (const Case& c : kCases) {
+    const uint32_t seed = test::freshSeed();
+    SCOPED_TRACE(test::seedTrace(seed) + ", " + caseTrace(c));
+    const ref::GBuffer gb = freshGBuffer(c.w, c.h, seed, c.garbage);
+    DescriptorParams p = testParams();
+    p.sigma = c.sigma;
+    auto run = buildChain(ctx(), gb, p);
+    AR_ASSERT_OK(run);
+    auto o = recordAndRead(ctx(), *run);
+    AR_ASSERT_OK(o);
+    const ref::Descriptor want = ref::descriptor(gb, p);
+    checkScale(*o, want.levels[0], p, true);
+    EXPECT_WITHIN(compare(o->sigma, 1, 0, want.sigma, [](int, int) { return 1e-6; }), "sigma");
+  }
+}
+
+// The tolerances are tight enough to see a 10% error in σ and a flipped derivative sign.
+TEST_F(GpuTest, TolerancesRejectWrongScaleAndSign) {
+  const uint32_t seed = test::freshSeed();
+  SCOPED_TRACE(test::seedTrace(seed));
+  const ref::GBuffer gb = freshGBuffer(48, 40, seed);
+  DescriptorParams p = testParams();
+  auto run = buildChain(ctx(), gb, p);
+  AR_ASSERT_OK(run);
+  auto o = recordAndRead(ctx(), *run);
+  AR_ASSERT_OK(o);
+  EXPECT_LE(checkScale(*o, ref::descriptorAtScale(gb, p, p.sigma), p, true), 1.0);
+  EXPECT_GT(checkScale(*o, ref::descriptorAtScale(gb, p, 1.1 * p.sigma), p, false), 10.0) << "sigma off by 10%";
+
+  // Derivative sign flipped (g' → −g'): λ is even in it, so look at the gradients themselves.
+  auto taps = GaussianTaps::create(ctx(), p.sigma);
+  AR_ASSERT_OK(taps);
+  auto pass = NormalGradientPass::create(ctx(), *taps);
+  AR_ASSERT_OK(pass);
+  RenderGraph g(48, 40);
+  const auto out = (*pass)->addTo(g, {run->upload.normal.import(g, "normal")});
+  g.markOutput(out.gradients);
+  auto cg = CompiledGraph::compile(ctx(), std::move(g), kPoison);
+  AR_ASSERT_OK(cg);
+  AR_ASSERT_OK(ctx().submitAndWait([&](VkCommandBuffer cmd) { (*cg)->record(cmd); }));
+  auto d = readOutput(**cg, out.gradients);
+  AR_ASSERT_OK(d);
+  ref::NormalGradients flipped = ref::normalGradients(gb, p.sigma);
+  for (double& v : flipped.dxa1.data) v = -v;
+  const double t = tolGrad(gaussianRadius(p.sigma));
+  EXPECT_GT(compare(*d, 4, 0, flipped.dxa1, [&](int, int) { return t; }).ratio, 10.0) << "derivative sign flipped";
+}
+
+// --- LOD --------------------------------------------------------------------------------------
+
+// Blends one channel of the reference levels at the reference σ(p), with the blended tolerance.
+void expectBlend(const std::vector<float>& got, int channels, int ch, const ref::Descriptor& want,
+                 const std::vector<ScaleTolerance>& tol, const std::vector<double>& scales,
+                 const ImageD& (*channel)(const ref::ScaleChannels&), const ImageD& (*tolChannel)(const ScaleTolerance&),
+                 const char* what) {
+  const int w = want.sigma.w, h = want.sigma.h;
+  ImageD blended(w, h), t(w, h);
+  std::vector<double> v(scales.size()), tv(scales.size());
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double spread = 0.0, worstTol = 0.0;
+      for (size_t j = 0; j < scales.size(); ++j) {
+        v[j] = channel(want.levels[j]).at(x, y);
+        worstTol = std::max(worstTol, tolChannel(tol[j]).at(x, y));
+        if (j > 0) spread = std::max(spread, std::abs(v[j] - v[j - 1]));
+      }
+      blended.at(x, y) = ref::blendScales(scales, v, want.sigma.at(x, y));
+      t.at(x, y) = worstTol + 4e-6 * spread;
+    }
+  EXPECT_WITHIN(compare(got, channels, ch, blended, [&](int x, int y) { return t.at(x, y); }), what);
+}
+
+void checkLod(const ChainOutputs& o, const ref::GBuffer& gb, const DescriptorParams& p, const ImageD* map) {
+  const ref::Descriptor want = ref::descriptor(gb, p, map);
+  const std::vector<double> scales = ref::lodScales(p);
+  std::vector<ScaleTolerance> tol;
+  for (const auto& lv : want.levels) tol.push_back(scaleTolerance(lv, p));
+  EXPECT_WITHIN(compare(o.sigma, 1, 0, want.sigma, [&](int x, int y) { return 1e-5 * want.sigma.at(x, y); }), "sigma");
+  expectBlend(o.S, 2, 0, want, tol, scales, [](const ref::ScaleChannels& c) -> const ImageD& { return c.Sx; },
+              [](const ScaleTolerance& t) -> const ImageD& { return t.S; }, "S.x");
+  expectBlend(o.S, 2, 1, want, tol, scales, [](const ref::ScaleChannels& c) -> const ImageD& { return c.Sy; },
+              [](const ScaleTolerance& t) -> const ImageD& { return t.S; }, "S.y");
+  expectBlend(o.k, 2, 0, want, tol, scales, [](const ref::ScaleChannels& c) -> const ImageD& { return c.k1s; },
+              [](const ScaleTolerance& t) -> const ImageD& { return t.k; }, "k1s");
+  expectBlend(o.k, 2, 1, want, tol, scales, [](const ref::ScaleChannels& c) -> const ImageD& { return c.k2s; },
+              [](const ScaleTolerance& t) -> const ImageD& { return t.k; }, "k2s");
+  expectBlend(o.lambda, 1, 0, want, tol, scales, [](const ref::ScaleChannels& c) -> const ImageD& { return c.lambda; },
+              [](const ScaleTolerance& t) -> const ImageD& { return t.lambda; }, "lambda");
+  expectBlend(o.L, 1, 0, want, tol, scales, [](const ref::ScaleChannels& c) -> const ImageD& { return c.L; },
+              [](const ScaleTolerance& t) -> const ImageD& { return t.L; }, "L");
+}
+
+// Uniform, depth and focus on one compiled graph (the mode is a record-time parameter), then
+// the map on its own graph.
+TEST_F(GpuTest, LodBlendMatchesReferenceInEveryMode) {
+  const uint32_t seed = test::freshSeed();
+  SCOPED_TRACE(test::seedTrace(seed));
+  const int W = 53, H = 38;
+  const ref::GBuffer gb = freshGBuffer(W, H, seed);
+  double zmin = 1e30, zmax = -1e30;
+  for (int i = 0; i < W * H; ++i)
+    if (gb.mask.data[static_cast<size_t>(i)] > 0.5) {
+      zmin = std::min(zmin, gb.depth.data[static_cast<size_t>(i)]);
+      zmax = std::max(zmax, gb.depth.data[static_cast<size_t>(i)]);
+    }
+  DescriptorParams p = testParams();
+  p.lod = LodMode::Uniform;
+  p.sigma = 3.0f;  // between σ_1 = 2 and σ_2 = 4
+  auto run = buildChain(ctx(), gb, p);
+  AR_ASSERT_OK(run);
+  {
+    SCOPED_TRACE("uniform");
+    auto o = recordAndRead(ctx(), *run);
+    AR_ASSERT_OK(o);
+    checkLod(*o, gb, p, nullptr);
+  }
+  {
+    SCOPED_TRACE("depth");
+    p.lod = LodMode::Depth;
+    p.depthNear = static_cast<float>(zmin + 0.2 * (zmax - zmin));
+    p.depthFar = static_cast<float>(zmax - 0.2 * (zmax - zmin));
+    p.sigmaNear = 0.7f;  // below σ_0: clamped
+    p.sigmaFar = 6.0f;
+    AR_ASSERT_OK(run->chain->setParams(p));
+    auto o = recordAndRead(ctx(), *run);
+    AR_ASSERT_OK(o);
+    checkLod(*o, gb, p, nullptr);
+  }
+  {
+    SCOPED_TRACE("focus");
+    p.lod = LodMode::Focus;
+    p.focusX = W / 3.0f;
+    p.focusY = H / 2.0f;
+    p.focusRadius = W / 2.0f;
+    AR_ASSERT_OK(run->chain->setParams(p));
+    auto o = recordAndRead(ctx(), *run);
+    AR_ASSERT_OK(o);
+    checkLod(*o, gb, p, nullptr);
+  }
+  {
+    SCOPED_TRACE("map");
+    p.lod = LodMode::Map;
+    std::mt19937 rng(seed ^ 0x9e3779b9u);
+    std::uniform_real_distribution<double> s(0.3, 12.0);  // outside [1, 8] on both sides: clamped
+    ImageD map(W, H);
+    for (double& v : map.data) v = static_cast<float>(s(rng));
+    EXPECT_FALSE(run->chain->setParams(p).ok()) << "switching to the map needs a new graph";
+    auto mapRun = buildChain(ctx(), gb, p, &map);
+    AR_ASSERT_OK(mapRun);
+    auto o = recordAndRead(ctx(), *mapRun);
+    AR_ASSERT_OK(o);
+    checkLod(*o, gb, p, &map);
+  }
+}
+
+// --- Parameters ---------------------------------------------------------------------------------
+
+TEST_F(GpuTest, SetParamsChangesTheNextRecordingAndRefusesWhatNeedsANewGraph) {
+  const uint32_t seed = test::freshSeed();
+  SCOPED_TRACE(test::seedTrace(seed));
+  const ref::GBuffer gb = freshGBuffer(40, 28, seed);
+  DescriptorParams p = testParams();
+  auto run = buildChain(ctx(), gb, p);
+  AR_ASSERT_OK(run);
+  auto first = recordAndRead(ctx(), *run);
+  AR_ASSERT_OK(first);
+  checkScale(*first, ref::descriptorAtScale(gb, p, p.sigma), p, true);
+
+  DescriptorParams q = p;
+  q.alpha = 0.7f;
+  q.bits = 10;
+  q.gamma = 0.5f;
+  q.alphaL = 0.3f;
+  q.beta = -1.0f;
+  q.epsilon = 0.2f;
+  AR_ASSERT_OK(run->chain->setParams(q));
+  auto second = recordAndRead(ctx(), *run);  // same compiled graph, no recompilation
+  AR_ASSERT_OK(second);
+  checkScale(*second, ref::descriptorAtScale(gb, q, q.sigma), q, true);
+  double change = 0.0;
+  for (size_t i = 0; i < first->S.size(); ++i) change = std::max(change, double(std::abs(first->S[i] - second->S[i])));
+  EXPECT_GT(change, 0.05) << "the new parameters must visibly change S";
+
+  // Refused, with a message naming the field, and nothing changes.
+  DescriptorParams bad = q;
+  bad.alphaL = -1.0f;
+  auto r1 = run->chain->setParams(bad);
+  ASSERT_FALSE(r1.ok());
+  EXPECT_NE(r1.error().message.find("alphaL"), std::string::npos) << r1.error().message;
+  bad = q;
+  bad.sigma = 3.0f;  // valid, but the Gaussian of the graph
+  auto r2 = run->chain->setParams(bad);
+  ASSERT_FALSE(r2.ok());
+  EXPECT_NE(r2.error().message.find("sigma"), std::string::npos) << r2.error().message;
+  bad = q;
+  bad.lod = LodMode::Uniform;
+  bad.alpha = 5.0f;
+  EXPECT_FALSE(run->chain->setParams(bad).ok());
+  EXPECT_EQ(run->chain->params().alpha, q.alpha) << "a refused setParams must change nothing";
+  auto third = recordAndRead(ctx(), *run);
+  AR_ASSERT_OK(third);
+  EXPECT_EQ(third->S, second->S);
+
+  // Invalid parameters never get as far as a graph.
+  DescriptorParams invalid = p;
+  invalid.sigma = 100.0f;
+  auto c = DescriptorChain::create(ctx(), invalid);
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.error().code, ErrorCode::InvalidArgument);
+  EXPECT_NE(c.error().message.find("sigma"), std::string::npos) << c.error().message;
+}
+
+// With only S exported, the exports' extra passes are culled.
+TEST_F(GpuTest, UnexportedChannelsAreCulled) {
+  const ref::GBuffer gb = freshGBuffer(16, 16, 7u);
+  DescriptorParams p = testParams();
+  p.lod = LodMode::Uniform;
+  auto chain = DescriptorChain::create(ctx(), p);
+  AR_ASSERT_OK(chain);
+  auto up = test::uploadGBuffer(ctx(), gb);
+  AR_ASSERT_OK(up);
+  RenderGraph g(16, 16);
+  auto images = (*chain)->addTo(g, up->import(g));
+  AR_ASSERT_OK(images);
+  g.markOutput(images->S);
+  auto cg = CompiledGraph::compile(ctx(), std::move(g), kPoison);
+  AR_ASSERT_OK(cg);
+  const auto& passes = (*cg)->graph().passes();
+  for (size_t i = 0; i < passes.size(); ++i) {
+    const bool exportBlend = passes[i].name.rfind("LodBlend.", 0) == 0 && passes[i].name != "LodBlend.S";
+    EXPECT_EQ(static_cast<bool>((*cg)->plan().culled[i]), exportBlend) << passes[i].name;
+  }
+}
+
+} // namespace
+} // namespace ar

@@ -1,0 +1,461 @@
+// Mesh import (glTF 2.0 features, OBJ/PLY/OFF/STL), the shared data meshes, seams, and the
+// curvature PLY exchange file (SPEC.md sections 1 and 11).
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <string>
+#include <vector>
+
+#include <unistd.h>
+
+#include "engine/mesh/curvature.hpp"
+#include "engine/mesh/mesh_io.hpp"
+#include "engine/mesh/multiscale_normals.hpp"
+#include "engine/mesh/prepare.hpp"
+#include "tests/support/mesh_shapes.hpp"
+
+using namespace ar;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string dataPath(const std::string& rel) { return std::string(AR_SHARED_DATA_DIR) + "/" + rel; }
+
+// A fresh folder per test, removed at the end.
+struct TempDir {
+  fs::path path;
+  TempDir() {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path = fs::temp_directory_path() /
+           ("ar_mesh_io_" + std::to_string(::getpid()) + "_" + info->name());
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path, ec);
+  }
+  std::string file(const std::string& name) const { return (path / name).string(); }
+};
+
+void writeFile(const std::string& path, const std::string& bytes) {
+  std::ofstream f(path, std::ios::binary);
+  f.write(bytes.data(), std::streamsize(bytes.size()));
+}
+
+std::string base64(const std::string& in) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  size_t i = 0;
+  for (; i + 2 < in.size(); i += 3) {
+    uint32_t v = uint32_t(uint8_t(in[i])) << 16 | uint32_t(uint8_t(in[i + 1])) << 8 | uint8_t(in[i + 2]);
+    for (int k = 3; k >= 0; --k) out.push_back(table[(v >> (6 * k)) & 63]);
+  }
+  if (i + 1 == in.size()) {
+    uint32_t v = uint32_t(uint8_t(in[i])) << 16;
+    out += {table[v >> 18], table[(v >> 12) & 63], '=', '='};
+  } else if (i + 2 == in.size()) {
+    uint32_t v = uint32_t(uint8_t(in[i])) << 16 | uint32_t(uint8_t(in[i + 1])) << 8;
+    out += {table[v >> 18], table[(v >> 12) & 63], table[(v >> 6) & 63], '='};
+  }
+  return out;
+}
+
+template <typename T>
+void append(std::string& buf, const std::vector<T>& values) {
+  buf.append(reinterpret_cast<const char*>(values.data()), values.size() * sizeof(T));
+  while (buf.size() % 4) buf.push_back('\0');
+}
+
+// A glTF exercising the importer: TRS and matrix nodes under a parent, a mirrored node,
+// indexed triangles with 8-bit indices, a 16-bit strip, a 32-bit fan, a non-indexed list,
+// a points primitive (to be skipped) and a perspective camera. Each primitive is a unit
+// square at its own height z so that nothing welds across primitives.
+struct TestGltf {
+  std::string json, bin;
+};
+TestGltf makeTestGltf(bool withNormals, const std::string& bufferUri) {
+  std::string bin;
+  std::vector<std::string> views, accessors;
+  auto addView = [&](size_t offset, size_t length) {
+    views.push_back("{\"buffer\":0,\"byteOffset\":" + std::to_string(offset) + ",\"byteLength\":" + std::to_string(length) + "}");
+    return views.size() - 1;
+  };
+  auto addAccessor = [&](size_t view, int componentType, size_t count, const char* type) {
+    accessors.push_back("{\"bufferView\":" + std::to_string(view) + ",\"componentType\":" + std::to_string(componentType) +
+                        ",\"count\":" + std::to_string(count) + ",\"type\":\"" + type + "\"}");
+    return accessors.size() - 1;
+  };
+  auto addFloats = [&](const std::vector<float>& v) {
+    size_t off = bin.size();
+    append(bin, v);
+    return addAccessor(addView(off, v.size() * 4), 5126, v.size() / 3, "VEC3");
+  };
+  auto square = [](float z) { return std::vector<float>{0, 0, z, 1, 0, z, 1, 1, z, 0, 1, z}; };
+  size_t posA = addFloats(square(0)), posB = addFloats(square(1)), posC = addFloats(square(2));
+  size_t posE = addFloats(square(4));
+  size_t posD = addFloats({0, 0, 3, 1, 0, 3, 1, 1, 3, 0, 0, 3, 1, 1, 3, 0, 1, 3});
+  size_t nrm4 = addFloats({0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1});
+  size_t nrm6 = addFloats({0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1});
+  size_t off = bin.size();
+  append(bin, std::vector<uint8_t>{0, 1, 2, 0, 2, 3});
+  size_t idx8 = addAccessor(addView(off, 6), 5121, 6, "SCALAR");
+  off = bin.size();
+  append(bin, std::vector<uint16_t>{0, 1, 3, 2});
+  size_t idx16 = addAccessor(addView(off, 8), 5123, 4, "SCALAR");
+  off = bin.size();
+  append(bin, std::vector<uint32_t>{0, 1, 2, 3});
+  size_t idx32 = addAccessor(addView(off, 16), 5125, 4, "SCALAR");
+
+  auto prim = [&](size_t pos, size_t nrm, long idx, int mode) {
+    std::string s = "{\"attributes\":{\"POSITION\":" + std::to_string(pos);
+    if (withNormals) s += ",\"NORMAL\":" + std::to_string(nrm);
+    s += "}";
+    if (idx >= 0) s += ",\"indices\":" + std::to_string(idx);
+    return s + ",\"mode\":" + std::to_string(mode) + "}";
+  };
+  std::string meshes = "[{\"primitives\":[" + prim(posA, nrm4, long(idx8), 4) + "," + prim(posB, nrm4, long(idx16), 5) + "," +
+                       prim(posC, nrm4, long(idx32), 6) + "," + prim(posD, nrm6, -1, 4) + "," + prim(posE, nrm4, -1, 0) +
+                       "]},{\"primitives\":[" + prim(posA, nrm4, long(idx8), 4) + "]}]";
+  char s45[32];
+  std::snprintf(s45, sizeof s45, "%.17g", std::sqrt(0.5));
+  std::string nodes =
+      "[{\"translation\":[1,2,3],\"rotation\":[0,0," + std::string(s45) + "," + std::string(s45) +
+      "],\"scale\":[2,2,2],\"children\":[1,2]},"
+      "{\"mesh\":0},"
+      "{\"matrix\":[1,0,0,0, 0,1,0,0, 0,0,1,0, 10,0,0,1],\"mesh\":1},"
+      "{\"translation\":[0,0,5],\"camera\":0},"
+      "{\"translation\":[-5,0,0],\"scale\":[-1,1,1],\"mesh\":1}]";
+  std::string join;
+  auto list = [](const std::vector<std::string>& v) {
+    std::string s = "[";
+    for (size_t i = 0; i < v.size(); ++i) s += (i ? "," : "") + v[i];
+    return s + "]";
+  };
+  std::string uri = bufferUri.empty() ? "" : ",\"uri\":\"" + bufferUri + "\"";
+  TestGltf g;
+  g.bin = bin;
+  g.json = "{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0,3,4]}],\"nodes\":" + nodes +
+           ",\"meshes\":" + meshes +
+           ",\"cameras\":[{\"type\":\"perspective\",\"perspective\":{\"yfov\":0.8,\"znear\":0.1,\"zfar\":100,\"aspectRatio\":1.5}}]"
+           ",\"buffers\":[{\"byteLength\":" + std::to_string(bin.size()) + uri + "}],\"bufferViews\":" + list(views) +
+           ",\"accessors\":" + list(accessors) + "}";
+  return g;
+}
+
+std::string glbContainer(const std::string& json, const std::string& bin) {
+  std::string j = json;
+  while (j.size() % 4) j.push_back(' ');
+  std::string out;
+  auto u32 = [&](uint32_t v) { out.append(reinterpret_cast<const char*>(&v), 4); };
+  u32(0x46546C67);  // "glTF"
+  u32(2);
+  u32(uint32_t(12 + 8 + j.size() + 8 + bin.size()));
+  u32(uint32_t(j.size()));
+  u32(0x4E4F534A);  // JSON
+  out += j;
+  u32(uint32_t(bin.size()));
+  u32(0x004E4942);  // BIN
+  out += bin;
+  return out;
+}
+
+bool hasPosition(const Mesh& m, glm::vec3 p) {
+  for (auto& q : m.positions)
+    if (glm::length(q - p) < 1e-5f * (1.0f + glm::length(p))) return true;
+  return false;
+}
+
+void expectTestGltf(const Mesh& m, bool withNormals) {
+  // 8 triangles under node 1 (2 list + 2 strip + 2 fan + 2 non-indexed), 2 under the matrix
+  // node, 2 under the mirrored node; the points primitive is skipped.
+  EXPECT_EQ(m.triangleCount(), 12u);
+  EXPECT_EQ(m.vertexCount(), 26u);
+  EXPECT_EQ(m.report.skippedPrimitives, 1u);
+  EXPECT_EQ(m.report.weldedVertices, 2u);  // the non-indexed square's repeated corners
+  EXPECT_EQ(m.report.computedNormals, withNormals ? 0u : 1u);
+  // T(1,2,3)·Rz(90°)·S(2) takes (1,0,0) to (1,4,3); the matrix child adds (10,0,0) first.
+  EXPECT_TRUE(hasPosition(m, {1, 4, 3}));
+  EXPECT_TRUE(hasPosition(m, {1, 22, 3}));
+  EXPECT_TRUE(hasPosition(m, {-6, 1, 0}));  // mirrored node: (1,1,0) -> (-1,1,0) + (-5,0,0)
+  // Every triangle (strips, fans, the mirrored node included) is counter-clockwise about its normal.
+  for (size_t f = 0; f < m.triangleCount(); ++f) {
+    const uint32_t* t = &m.indices[3 * f];
+    glm::vec3 g = glm::cross(m.positions[t[1]] - m.positions[t[0]], m.positions[t[2]] - m.positions[t[0]]);
+    EXPECT_GT(glm::dot(g, m.normals[t[0]]), 0.0f) << "triangle " << f;
+  }
+  ASSERT_TRUE(m.camera.has_value());
+  EXPECT_FLOAT_EQ(m.camera->yfov, 0.8f);
+  EXPECT_FLOAT_EQ(m.camera->znear, 0.1f);
+  EXPECT_FLOAT_EQ(m.camera->zfar, 100.0f);
+  EXPECT_FLOAT_EQ(m.camera->aspect, 1.5f);
+  glm::vec4 eye = m.camera->view * glm::vec4(0, 0, 5, 1), origin = m.camera->view * glm::vec4(0, 0, 0, 1);
+  EXPECT_NEAR(glm::length(glm::vec3(eye)), 0.0f, 1e-5f);
+  EXPECT_NEAR(origin.z, -5.0f, 1e-5f);  // in front of the camera, which looks down -Z
+}
+
+} // namespace
+
+TEST(MeshIo, GltfEmbeddedBufferFeatures) {
+  TempDir dir;
+  TestGltf g = makeTestGltf(true, "");
+  TestGltf embedded = makeTestGltf(true, "data:application/octet-stream;base64," + base64(g.bin));
+  writeFile(dir.file("scene.gltf"), embedded.json);
+  auto m = loadMesh(dir.file("scene.gltf"));
+  ASSERT_TRUE(m) << m.error().describe();
+  expectTestGltf(*m, true);
+}
+
+TEST(MeshIo, GltfExternalBufferAndGlb) {
+  TempDir dir;
+  TestGltf g = makeTestGltf(true, "scene.bin");
+  writeFile(dir.file("scene.gltf"), g.json);
+  writeFile(dir.file("scene.bin"), g.bin);
+  auto a = loadMesh(dir.file("scene.gltf"));
+  ASSERT_TRUE(a) << a.error().describe();
+  expectTestGltf(*a, true);
+
+  TestGltf inGlb = makeTestGltf(true, "");
+  writeFile(dir.file("scene.glb"), glbContainer(inGlb.json, inGlb.bin));
+  auto b = loadMesh(dir.file("scene.glb"));
+  ASSERT_TRUE(b) << b.error().describe();
+  expectTestGltf(*b, true);
+  EXPECT_EQ(a->positions, b->positions);
+  EXPECT_EQ(a->indices, b->indices);
+}
+
+TEST(MeshIo, GltfWithoutNormalsComputesThem) {
+  TempDir dir;
+  TestGltf g = makeTestGltf(false, "");
+  writeFile(dir.file("scene.glb"), glbContainer(g.json, g.bin));
+  auto m = loadMesh(dir.file("scene.glb"));
+  ASSERT_TRUE(m) << m.error().describe();
+  expectTestGltf(*m, false);
+}
+
+TEST(MeshIo, OpenMeshFormats) {
+  TempDir dir;
+  // A unit cube: 8 vertices, 6 quads -> 12 triangles, closed.
+  const char* v = "0 0 0\n1 0 0\n1 1 0\n0 1 0\n0 0 1\n1 0 1\n1 1 1\n0 1 1\n";
+  const int quads[6][4] = {{0, 3, 2, 1}, {4, 5, 6, 7}, {0, 1, 5, 4}, {1, 2, 6, 5}, {2, 3, 7, 6}, {3, 0, 4, 7}};
+  std::string obj, off = "OFF\n8 6 0\n", ply = "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\nelement face 6\nproperty list uchar int vertex_indices\nend_header\n";
+  for (const char* p = v; *p;) {
+    const char* e = std::strchr(p, '\n');
+    obj += "v " + std::string(p, e) + "\n";
+    off += std::string(p, e) + "\n";
+    ply += std::string(p, e) + "\n";
+    p = e + 1;
+  }
+  for (auto& q : quads) {
+    obj += "f " + std::to_string(q[0] + 1) + " " + std::to_string(q[1] + 1) + " " + std::to_string(q[2] + 1) + " " + std::to_string(q[3] + 1) + "\n";
+    std::string face = "4 " + std::to_string(q[0]) + " " + std::to_string(q[1]) + " " + std::to_string(q[2]) + " " + std::to_string(q[3]) + "\n";
+    off += face;
+    ply += face;
+  }
+  // Binary little-endian PLY of the same cube.
+  std::string bply = "ply\nformat binary_little_endian 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\nelement face 6\nproperty list uchar int vertex_indices\nend_header\n";
+  const float cv[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  bply.append(reinterpret_cast<const char*>(cv), sizeof(cv));
+  for (auto& q : quads) {
+    bply.push_back(char(4));
+    for (int k = 0; k < 4; ++k) bply.append(reinterpret_cast<const char*>(&q[k]), 4);
+  }
+  // ASCII and binary STL: triangles with repeated corners, welded by the reader or by us.
+  std::string stl = "solid cube\n";
+  std::string bstl(80, '\0');
+  uint32_t ntri = 12;
+  bstl.append(reinterpret_cast<const char*>(&ntri), 4);
+  for (auto& q : quads)
+    for (int t = 0; t < 2; ++t) {
+      int c[3] = {q[0], q[1 + t], q[2 + t]};
+      stl += "facet normal 0 0 0\nouter loop\n";
+      float zero[3] = {0, 0, 0};
+      bstl.append(reinterpret_cast<const char*>(zero), 12);
+      for (int k : c) {
+        stl += "vertex " + std::to_string(cv[k][0]) + " " + std::to_string(cv[k][1]) + " " + std::to_string(cv[k][2]) + "\n";
+        bstl.append(reinterpret_cast<const char*>(cv[k]), 12);
+      }
+      stl += "endloop\nendfacet\n";
+      bstl.append(2, '\0');
+    }
+  stl += "endsolid cube\n";
+  const std::pair<const char*, std::string> files[] = {{"cube.obj", obj}, {"cube.off", off}, {"cube.ply", ply},
+                                                       {"cubeb.ply", bply}, {"cube.stl", stl}, {"cubeb.stl", bstl}};
+  for (const auto& [name, content] : files) {
+    writeFile(dir.file(name), content);
+    auto m = loadMesh(dir.file(name));
+    ASSERT_TRUE(m) << name << ": " << m.error().describe();
+    EXPECT_EQ(m->triangleCount(), 12u) << name;
+    EXPECT_EQ(m->report.boundaryEdges, 0u) << name << " should be closed";
+    EXPECT_NEAR(glm::length(m->boundsMax - m->boundsMin), std::sqrt(3.0f), 1e-6f) << name;
+    auto c = computeCurvatures(*m);
+    ASSERT_TRUE(c) << name << ": " << c.error().describe();
+    auto ok = validateMesh(*m);
+    EXPECT_TRUE(ok) << name << ": " << ok.error().describe();
+  }
+}
+
+TEST(MeshIo, ObjNormalsAreUsed) {
+  TempDir dir;
+  writeFile(dir.file("n.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 2\nvn 0 0 2\nvn 0 0 2\nf 1//1 2//2 3//3\n");
+  auto m = loadMesh(dir.file("n.obj"));
+  ASSERT_TRUE(m) << m.error().describe();
+  EXPECT_EQ(m->report.computedNormals, 0u);
+  EXPECT_NEAR(m->normals[0].z, 1.0f, 1e-6f);  // renormalized
+}
+
+TEST(MeshIo, BadFilesGiveDocumentedErrors) {
+  TempDir dir;
+  struct Case { const char* name; std::string content; ErrorCode code; };
+  const std::string plyHead = "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::string bplyHead = "ply\nformat binary_little_endian 1.0\nelement vertex 3\nproperty float x\nproperty float y\nproperty float z\nelement face 1\nproperty list uchar int vertex_indices\nend_header\n";
+  TestGltf g = makeTestGltf(true, "");
+  std::string glb = glbContainer(g.json, g.bin);
+  std::string stlBin(80, '\0');
+  uint32_t five = 5;
+  stlBin.append(reinterpret_cast<const char*>(&five), 4);
+  stlBin.append(60, '\0');
+  const Case cases[] = {
+      {"garbage.obj", "this is not\nan obj file\n", ErrorCode::ParseError},
+      {"empty.obj", "", ErrorCode::InvalidMesh},
+      {"comments.obj", "# nothing\n\n", ErrorCode::InvalidMesh},
+      {"points.obj", "v 0 0 0\nv 1 0 0\n", ErrorCode::InvalidMesh},
+      {"degenerate.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n", ErrorCode::InvalidMesh},
+      {"header.ply", plyHead.substr(0, 40), ErrorCode::ParseError},
+      {"truncated.ply", plyHead + "0 0 0\n1 0 0\n0 1", ErrorCode::ParseError},
+      {"truncatedb.ply", bplyHead + std::string(20, '\0'), ErrorCode::ParseError},
+      {"truncated.off", "OFF\n3 1 0\n0 0 0\n1 0 0\n", ErrorCode::ParseError},
+      {"garbage.off", "OFF\nxx yy\n", ErrorCode::ParseError},
+      {"truncated.stl", "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0", ErrorCode::ParseError},
+      {"truncatedb.stl", stlBin, ErrorCode::ParseError},
+      {"garbage.stl", "garbage", ErrorCode::ParseError},
+      {"truncated.gltf", g.json.substr(0, g.json.size() / 2), ErrorCode::ParseError},
+      {"truncated.glb", glb.substr(0, glb.size() - 40), ErrorCode::ParseError},
+      {"short.glb", "glTF", ErrorCode::ParseError},
+      {"mesh.xyz", "1 2 3", ErrorCode::InvalidArgument},
+  };
+  for (const auto& c : cases) {
+    writeFile(dir.file(c.name), c.content);
+    auto m = loadMesh(dir.file(c.name));
+    ASSERT_FALSE(m) << c.name << " should fail";
+    EXPECT_EQ(m.error().code, c.code) << c.name << ": " << m.error().describe();
+    EXPECT_NE(m.error().message.find(c.name), std::string::npos) << "the message should name the file: " << m.error().message;
+  }
+  auto missing = loadMesh(dir.file("does-not-exist.obj"));
+  ASSERT_FALSE(missing);
+  EXPECT_EQ(missing.error().code, ErrorCode::FileNotFound);
+}
+
+TEST(MeshIo, EveryDataMeshPrepares) {
+  struct Case { const char* file; size_t vertices, faces; };
+  // Vertex and face counts from shared/data/README.md (OBJ); glTF counts are what
+  // Blender wrote (split vertices), checked only for being non-zero.
+  const Case cases[] = {{"meshes/stanford-bunny.obj", 35947, 69451}, {"meshes/cow.obj", 2903, 5804},
+                        {"meshes/fandisk.obj", 6475, 12946},         {"meshes/spot.obj", 2930, 5856},
+                        {"meshes/teapot.obj", 3644, 6320},           {"gltf/suzanne.gltf", 0, 0},
+                        {"gltf/bulge_morph.glb", 0, 0},              {"gltf/bending_tube_skin.glb", 0, 0}};
+  for (const auto& c : cases) {
+    std::string path = dataPath(c.file);
+    ASSERT_TRUE(fs::exists(path)) << "test data missing: " << path;
+    PrepareOptions options;
+    options.multiScaleLevels = 4;
+    auto m = prepareMesh(path, options);
+    ASSERT_TRUE(m) << path << ": " << m.error().describe();
+    if (c.vertices) {
+      EXPECT_EQ(m->vertexCount(), c.vertices) << c.file;
+      // Repairs may drop a few degenerate/duplicate faces, never more than 1%.
+      EXPECT_LE(m->triangleCount(), c.faces) << c.file;
+      EXPECT_GE(m->triangleCount(), c.faces * 99 / 100) << c.file;
+    }
+    EXPECT_GT(m->vertexCount(), 1000u) << c.file;
+    auto valid = validateMesh(*m);
+    ASSERT_TRUE(valid) << c.file << ": " << valid.error().describe();
+    EXPECT_EQ(m->normalLevels.size(), 5u);
+    // Sensible ranges, in units of the bounding-box diagonal D: the median edge is between
+    // D/10000 and D/10 and the typical |k| (auto alpha) between 1/D and 10000/D, for meshes
+    // of a few thousand to a few tens of thousands of vertices.
+    const float diag = glm::length(m->boundsMax - m->boundsMin);
+    EXPECT_GT(m->featureSize, diag * 1e-4f) << c.file;
+    EXPECT_LT(m->featureSize, diag * 0.1f) << c.file;
+    EXPECT_GT(m->autoAlpha * diag, 1.0f) << c.file;
+    EXPECT_LT(m->autoAlpha * diag, 1e4f) << c.file;
+    std::printf("[ measure  ] %-28s v %zu f %zu welded %u boundary %u alpha*D %.2f feature/D %.5f\n", c.file,
+                m->vertexCount(), m->triangleCount(), m->report.weldedVertices, m->report.boundaryEdges,
+                m->autoAlpha * diag, m->featureSize / diag);
+  }
+}
+
+TEST(MeshIo, SeamVerticesGetIdenticalValues) {
+  for (const char* file : {"gltf/suzanne.gltf", "gltf/bending_tube_skin.glb"}) {
+    std::string path = dataPath(file);
+    ASSERT_TRUE(fs::exists(path)) << "test data missing: " << path;
+    PrepareOptions options;
+    options.multiScaleLevels = 2;
+    auto m = prepareMesh(path, options);
+    ASSERT_TRUE(m) << path << ": " << m.error().describe();
+    EXPECT_GT(m->report.weldedVertices, 0u) << file << " is expected to have split (seam) vertices";
+    // Group vertices by exact position: every copy must carry bit-identical results.
+    std::map<std::tuple<float, float, float>, uint32_t> first;
+    size_t shared = 0;
+    for (uint32_t v = 0; v < m->vertexCount(); ++v) {
+      auto key = std::make_tuple(m->positions[v].x, m->positions[v].y, m->positions[v].z);
+      auto [it, inserted] = first.emplace(key, v);
+      if (inserted) continue;
+      ++shared;
+      uint32_t u = it->second;
+      ASSERT_EQ(m->k1[u], m->k1[v]) << file << " vertices " << u << " and " << v;
+      ASSERT_EQ(m->k2[u], m->k2[v]) << file;
+      ASSERT_EQ(m->d1[u], m->d1[v]) << file;
+      ASSERT_EQ(m->d2[u], m->d2[v]) << file;
+      for (size_t l = 1; l < m->normalLevels.size(); ++l) ASSERT_EQ(m->normalLevels[l][u], m->normalLevels[l][v]) << file;
+    }
+    EXPECT_GT(shared, 0u) << file;
+  }
+}
+
+TEST(MeshIo, CurvaturePlyRoundTrip) {
+  TempDir dir;
+  Mesh m = test::torus(1.0, 0.4, 24, 12);
+  ASSERT_TRUE(computeCurvatures(m));
+  for (bool directions : {false, true}) {
+    std::string path = dir.file(directions ? "d.ply" : "k.ply");
+    auto w = saveCurvaturePly(m, path, directions);
+    ASSERT_TRUE(w) << w.error().describe();
+    test::PlyFile ply;
+    std::string err;
+    ASSERT_TRUE(test::readCurvaturePly(path, ply, err)) << err;
+    std::vector<std::string> expected = {"x", "y", "z", "nx", "ny", "nz", "k1", "k2"};
+    if (directions) expected.insert(expected.end(), {"d1x", "d1y", "d1z", "d2x", "d2y", "d2z"});
+    EXPECT_EQ(ply.vertexProperties, expected);
+    ASSERT_EQ(ply.vertices.size(), m.vertexCount());
+    EXPECT_EQ(ply.indices, m.indices);
+    for (size_t v = 0; v < m.vertexCount(); ++v) {
+      const auto& r = ply.vertices[v];
+      ASSERT_EQ(r[0], m.positions[v].x);
+      ASSERT_EQ(r[5], m.normals[v].z);
+      ASSERT_EQ(r[6], m.k1[v]);
+      ASSERT_EQ(r[7], m.k2[v]);
+      if (directions) {
+        ASSERT_EQ(r[8], m.d1[v].x);
+        ASSERT_EQ(r[13], m.d2[v].z);
+      }
+    }
+  }
+  // No temporary file is left behind, and a mesh without curvatures is refused with no file.
+  size_t files = 0;
+  for (auto& e : fs::directory_iterator(dir.path)) files += e.is_regular_file();
+  EXPECT_EQ(files, 2u);
+  Mesh bare = test::torus(1.0, 0.4, 8, 4);
+  auto r = saveCurvaturePly(bare, dir.file("bare.ply"), false);
+  EXPECT_FALSE(r);
+  EXPECT_FALSE(fs::exists(dir.file("bare.ply")));
+  auto io = saveCurvaturePly(m, dir.file("no/such/folder/x.ply"), false);
+  ASSERT_FALSE(io);
+  EXPECT_EQ(io.error().code, ErrorCode::IoError);
+}

@@ -1,0 +1,88 @@
+// ar-curvature: per-vertex principal curvatures of a mesh to a PLY file (SPEC.md section 11).
+//
+//   ar-curvature MESH -o OUT.ply [--directions] [--threads N]
+//
+// Prints a summary (counts, repairs, curvature statistics, auto alpha, feature size, time).
+// On any failure: one line on stderr, exit status 1, and no output file.
+
+#include <CLI/CLI.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "engine/mesh/curvature.hpp"
+#include "engine/mesh/mesh_io.hpp"
+#include "engine/mesh/prepare.hpp"
+
+namespace {
+
+// Nearest-rank percentile of a sorted sample.
+float percentile(const std::vector<float>& sorted, double p) {
+  if (sorted.empty()) return 0.0f;
+  size_t rank = size_t(std::ceil(p * double(sorted.size())));
+  return sorted[std::min(sorted.size() - 1, rank == 0 ? 0 : rank - 1)];
+}
+
+void printStats(const char* name, std::vector<float> values) {
+  std::sort(values.begin(), values.end());
+  std::printf("  %s: min %.6g  p5 %.6g  p50 %.6g  p95 %.6g  max %.6g\n", name, values.front(),
+              percentile(values, 0.05), percentile(values, 0.50), percentile(values, 0.95), values.back());
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Per-vertex principal curvatures (Rusinkiewicz 2004) of a mesh, to a binary PLY file"};
+  std::string input, output;
+  bool directions = false;
+  unsigned threads = 0;
+  app.add_option("mesh", input, "input mesh (.gltf .glb .obj .ply .off .stl)")->required();
+  app.add_option("-o,--output", output, "output PLY file")->required();
+  app.add_flag("--directions", directions, "also write the principal directions d1, d2");
+  app.add_option("--threads", threads, "worker threads (0 = all cores)")->check(CLI::Range(0u, 1024u));
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::fprintf(stderr, "ar-curvature: %s\n", e.what());
+    return 2;
+  }
+
+  auto start = std::chrono::steady_clock::now();
+  auto fail = [](const ar::Error& e) {
+    std::fprintf(stderr, "ar-curvature: %s\n", e.describe().c_str());
+    return 1;
+  };
+  auto mesh = ar::loadMesh(input);
+  if (!mesh) return fail(mesh.error());
+  ar::CurvatureOptions options;
+  options.threads = threads;
+  if (auto r = ar::computeCurvatures(*mesh, options); !r) return fail(r.error());
+  if (auto r = ar::validateMesh(*mesh); !r) return fail(r.error());
+  auto computed = std::chrono::steady_clock::now();
+  if (auto r = ar::saveCurvaturePly(*mesh, output, directions); !r) return fail(r.error());
+  auto written = std::chrono::steady_clock::now();
+
+  const ar::MeshReport& rep = mesh->report;
+  std::printf("%s -> %s\n", input.c_str(), output.c_str());
+  std::printf("  vertices %zu (welded away %u), faces %zu\n", mesh->vertexCount(), rep.weldedVertices,
+              mesh->triangleCount());
+  std::printf("  repairs: degenerate %u, duplicate %u, invalid %u faces dropped; %u non-finite, %u unreferenced vertices\n",
+              rep.droppedDegenerateFaces, rep.droppedDuplicateFaces, rep.droppedInvalidFaces,
+              rep.nonFiniteVertices, rep.unreferencedVertices);
+  std::printf("  topology: %u boundary edges, %u non-manifold edges, %u non-manifold vertices; normals %s\n",
+              rep.boundaryEdges, rep.nonManifoldEdges, rep.nonManifoldVertices,
+              rep.computedNormals ? "computed (angle-weighted)" : "from the file");
+  for (const auto& w : rep.warnings) std::printf("  warning: %s\n", w.c_str());
+  printStats("k1", mesh->k1);
+  printStats("k2", mesh->k2);
+  std::printf("  auto alpha %.6g, feature size %.6g\n", mesh->autoAlpha, mesh->featureSize);
+  auto ms = [](auto a, auto b) { return std::chrono::duration<double, std::milli>(b - a).count(); };
+  std::printf("  time: load + curvature %.1f ms, write %.1f ms\n", ms(start, computed), ms(computed, written));
+  return 0;
+}
