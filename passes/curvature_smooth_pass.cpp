@@ -39,41 +39,9 @@ CurvatureSmoothPass::Outputs CurvatureSmoothPass::addTo(RenderGraph& graph, cons
   Sets* sets = sets_.back().get();
   const ImageHandle src = in.curvature, mid = out.horizontal, dst = out.smoothed;
 
-  graph.addPass(scaledName("CurvatureSmoothH", s), PassType::Compute)
-      .read(src, Access::StorageReadCompute)
-      .write(mid, Access::StorageWriteCompute)
-      .onSetup([this, sets, src, mid](PassResources& res) -> Result<void> {
-        auto set = horizontal_.allocateSet();
-        if (!set) return set.error();
-        sets->horizontal = *set;
-        horizontal_.writeImage(*set, 0, res.view(src));
-        horizontal_.writeImage(*set, 1, res.view(mid));
-        horizontal_.writeBuffer(*set, 2, taps_->buffer());
-        return {};
-      })
-      .onRecord([this, sets, mid](PassRecordContext& rc) {
-        const VkExtent2D e = rc.extent(mid);
-        horizontal_.dispatch(rc.cmd(), sets->horizontal, &push_, sizeof(Push), horizontalGroupsX(e.width),
-                             groupCount(e.height, kWorkgroupEdge));
-      });
-
-  graph.addPass(scaledName("CurvatureSmoothV", s), PassType::Compute)
-      .read(mid, Access::StorageReadCompute)
-      .write(dst, Access::StorageWriteCompute)
-      .onSetup([this, sets, mid, dst](PassResources& res) -> Result<void> {
-        auto set = vertical_.allocateSet();
-        if (!set) return set.error();
-        sets->vertical = *set;
-        vertical_.writeImage(*set, 0, res.view(mid));
-        vertical_.writeImage(*set, 1, res.view(dst));
-        vertical_.writeBuffer(*set, 2, taps_->buffer());
-        return {};
-      })
-      .onRecord([this, sets, dst](PassRecordContext& rc) {
-        const VkExtent2D e = rc.extent(dst);
-        vertical_.dispatch(rc.cmd(), sets->vertical, nullptr, 0, groupCount(e.width, kWorkgroupEdge),
-                           verticalGroupsY(e.height));
-      });
+  addFilterPass(graph, scaledName("CurvatureSmoothH", s), horizontal_, *taps_, FilterAxis::Horizontal, src, mid, &sets->horizontal,
+                &push_, sizeof(Push));
+  addFilterPass(graph, scaledName("CurvatureSmoothV", s), vertical_, *taps_, FilterAxis::Vertical, mid, dst, &sets->vertical, nullptr, 0);
   return out;
 }
 

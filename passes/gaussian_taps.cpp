@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "engine/descriptor/params.hpp"
+#include "engine/graph/compiled_graph.hpp"
 #include "engine/vk/transfer.hpp"
 
 namespace ar {
@@ -48,6 +49,32 @@ std::string scaledName(const char* base, float sigma) {
   std::string name(base);
   name.append(1, '[').append(sigmaLabel(sigma)).append(1, ']');
   return name;
+}
+
+void addFilterPass(RenderGraph& graph, const std::string& name, ComputeKernel& kernel, const GaussianTaps& taps,
+                   FilterAxis axis, ImageHandle src, ImageHandle dst, VkDescriptorSet* set, const void* push,
+                   uint32_t pushBytes) {
+  const GaussianTaps* table = &taps;
+  ComputeKernel* k = &kernel;
+  graph.addPass(name, PassType::Compute)
+      .read(src, Access::StorageReadCompute)
+      .write(dst, Access::StorageWriteCompute)
+      .onSetup([k, table, set, src, dst](PassResources& res) -> Result<void> {
+        auto s = k->allocateSet();
+        if (!s) return s.error();
+        *set = *s;
+        k->writeImage(*set, 0, res.view(src));
+        k->writeImage(*set, 1, res.view(dst));
+        k->writeBuffer(*set, 2, table->buffer());
+        return {};
+      })
+      .onRecord([k, set, dst, axis, push, pushBytes](PassRecordContext& rc) {
+        const VkExtent2D e = rc.extent(dst);
+        if (axis == FilterAxis::Horizontal)
+          k->dispatch(rc.cmd(), *set, push, pushBytes, horizontalGroupsX(e.width), groupCount(e.height, kWorkgroupEdge));
+        else
+          k->dispatch(rc.cmd(), *set, push, pushBytes, groupCount(e.width, kWorkgroupEdge), verticalGroupsY(e.height));
+      });
 }
 
 } // namespace ar

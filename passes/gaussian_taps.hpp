@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/graph/render_graph.hpp"
 #include "engine/vk/pipeline.hpp"
 #include "engine/vk/resources.hpp"
 
@@ -59,6 +60,18 @@ inline uint32_t horizontalGroupsX(uint32_t width) { return groupCount(groupCount
 inline uint32_t verticalGroupsY(uint32_t height) { return groupCount(groupCount(height, kFilterBlock), kWorkgroupEdge); }
 
 /// "2", "0.5", "1.41421": σ as it appears in pass and image names.
+/// Which half of a separable filter a pass computes.
+enum class FilterAxis { Horizontal, Vertical };
+
+/// Declares one half of a separable Gaussian filter: a compute pass reading `src` and
+/// writing `dst` with `kernel`, whose bindings are (src storage image, dst storage image,
+/// the tap table as a uniform buffer); each invocation computes kFilterBlock outputs along
+/// `axis`. `set` receives the descriptor set at setup and must outlive the compiled graph;
+/// `push` (may be null) is read at every recording.
+void addFilterPass(RenderGraph& graph, const std::string& name, ComputeKernel& kernel, const GaussianTaps& taps,
+                   FilterAxis axis, ImageHandle src, ImageHandle dst, VkDescriptorSet* set, const void* push,
+                   uint32_t pushBytes);
+
 std::string sigmaLabel(float sigma);
 /// "base[σ]": the name of a pass or image of one scale.
 std::string scaledName(const char* base, float sigma);
