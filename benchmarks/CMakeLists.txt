@@ -18,7 +18,9 @@ add_library(ar_opencv_peer STATIC ${CMAKE_CURRENT_SOURCE_DIR}/opencv_peer/opencv
 target_include_directories(ar_opencv_peer SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(ar_opencv_peer PUBLIC apparent_relief ${OpenCV_LIBS})
 # -fno-math-errno lets the per-pixel loops vectorize std::sqrt; nothing reads errno.
-target_compile_options(ar_opencv_peer PRIVATE ${AR_WARNINGS} -fno-math-errno)
+# No errno and no FP traps (the peer uses neither) let GCC if-convert and vectorize the
+# per-pixel loops; results are unchanged (IEEE arithmetic, no fast-math).
+target_compile_options(ar_opencv_peer PRIVATE ${AR_WARNINGS} -fno-math-errno -fno-trapping-math)
 
 file(GLOB AR_HARNESS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/harness/*.cpp)
 add_executable(ar-bench ${CMAKE_CURRENT_SOURCE_DIR}/ar_bench_main.cpp ${AR_HARNESS_SOURCES})

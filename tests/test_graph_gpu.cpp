@@ -352,6 +352,56 @@ TEST(AdoptedDevice, HostCreatedDeviceRecordsIntoHostCommandBuffer) {
   for (const auto& m : host.messages) ADD_FAILURE() << "validation message: " << m;
 }
 
+// A host's device-memory hooks receive every allocation the module makes, and every one is
+// given back.
+struct MemoryLedger {
+  int allocations = 0, frees = 0;
+  VkDevice device = VK_NULL_HANDLE;
+  PFN_vkAllocateMemory allocate = nullptr;
+  PFN_vkFreeMemory release = nullptr;
+};
+
+TEST(StandaloneDevice, HostMemoryCallbacksSeeEveryAllocation) {
+  MemoryLedger ledger;
+  StandaloneOptions o;
+  o.validation = true;
+  o.memory.userData = &ledger;
+  o.memory.allocate = [](void* user, const VkMemoryAllocateInfo* info, VkDeviceMemory* out) {
+    auto* l = static_cast<MemoryLedger*>(user);
+    ++l->allocations;
+    return l->allocate(l->device, info, nullptr, out);
+  };
+  o.memory.free = [](void* user, VkDeviceMemory m) {
+    auto* l = static_cast<MemoryLedger*>(user);
+    ++l->frees;
+    l->release(l->device, m, nullptr);
+  };
+  auto ctx = VulkanContext::createStandalone(o);
+  AR_ASSERT_OK(ctx);
+  ledger.device = (*ctx)->device();
+  ledger.allocate = (*ctx)->vk().vkAllocateMemory;
+  ledger.release = (*ctx)->vk().vkFreeMemory;
+  {
+    RenderGraph g(16, 16);
+    TestPasses tp{ctx->get()};
+    auto a = g.createImage("a", {});
+    auto depth = g.createImage("depth", {VK_FORMAT_D32_SFLOAT});
+    auto b = g.createImage("b", {});
+    tp.ramp(g, "Raster", a, depth);
+    tp.compute(g, "Affine", "test_affine.comp", {a}, false, b, {1.0f, 1.0f});
+    g.markOutput(b);
+    auto cg = CompiledGraph::compile(**ctx, std::move(g), kPoison);
+    AR_ASSERT_OK(cg);
+    AR_ASSERT_OK((*ctx)->submitAndWait([&](VkCommandBuffer cmd) { (*cg)->record(cmd); }));
+    auto out = readOutput(**cg, b);  // staging buffers are allocated through the hooks too
+    AR_ASSERT_OK(out);
+    EXPECT_EQ((*out)[17], ramp(1, 1) + 1.0f);
+    EXPECT_GE(ledger.allocations, 3) << "the transient block, the output and the readback staging buffer";
+  }
+  EXPECT_EQ(ledger.allocations, ledger.frees);
+  EXPECT_EQ((*ctx)->validationMessageCount(), 0u);
+}
+
 TEST(AdoptedDevice, RejectsMissingHandles) {
   AdoptOptions ao;
   auto ctx = VulkanContext::adopt(ao);

@@ -1,5 +1,8 @@
 #include "benchmarks/opencv_peer/opencv_peer.hpp"
 
+#include <bit>
+#include <cstdint>
+
 #include <algorithm>
 #include <cmath>
 #include <exception>
@@ -9,6 +12,15 @@
 #include <opencv2/imgproc.hpp>
 
 namespace ar::peer {
+
+namespace {
+// v where c holds, else +0: a bit mask instead of a branch, so that GCC vectorizes the
+// per-pixel loops (it does not if-convert float selects), and NaN in a dropped v never leaks.
+inline float keepIf(bool c, float v) {
+  return std::bit_cast<float>(std::bit_cast<uint32_t>(v) & (0u - static_cast<uint32_t>(c)));
+}
+inline float min1(float t) { return keepIf(t < 1.0f, t) + keepIf(!(t < 1.0f), 1.0f); }
+} // namespace
 namespace {
 
 // The filters of one scale: (input plane, filtered slot, derivative along x, along y).
@@ -158,14 +170,17 @@ void OpenCvPeer::prepareRows(const PeerGBuffer& in, PeerOutput& out, int y0, int
       cv::hal::exp32f(u, e, w);
       for (int x = 0; x < w; ++x) {
         const float t = std::copysign((1.0f - e[x]) / (1.0f + e[x]), k[x]);
-        p[x] = m[x] > 0.5f ? m[x] * t : 0.0f;
+        p[x] = keepIf(m[x] > 0.5f, m[x] * t);
       }
     }
+    // Unconditional arithmetic then selects, so that the loop vectorizes.
     for (int x = 0; x < w; ++x) {
-      const bool covered = m[x] > 0.5f;
-      p2[x] = covered ? m[x] : 0.0f;
-      p3[x] = covered ? m[x] * nx[x] : 0.0f;
-      p4[x] = covered ? m[x] * ny[x] : 0.0f;
+      const float mm = m[x];
+      const bool covered = mm > 0.5f;
+      const float a1 = mm * nx[x], a2 = mm * ny[x];
+      p2[x] = keepIf(covered, mm);
+      p3[x] = keepIf(covered, a1);
+      p4[x] = keepIf(covered, a2);
     }
     if (!lod) continue;
 
@@ -266,25 +281,35 @@ void OpenCvPeer::scaleRows(size_t scaleIndex, PeerOutput& out, int y0, int y1, S
       float* LRow = lod ? nullptr : out.L.ptr<float>(y);
       const float* jIndex = lod ? lodIndex_.ptr<float>(y) : nullptr;
       const float* tBlend = lod ? lodT_.ptr<float>(y) : nullptr;
-      for (int x = 0; x < w; ++x) {
+      // The same per-pixel formulas in both branches; the branch is hoisted out of the loops
+      // (and every value computed unconditionally, then selected) so that they vectorize.
+      auto pixel = [&](int x, float& k1s, float& k2s, float& L, float& q) {
         const float L0 = (1.0f - ex[x]) / (1.0f + ex[x]);
-        const float L = L0 / (expBeta * (1.0f - L0) + L0);
-        const bool ok = m[x] > 0.5f && den[x] > denMin;
+        L = L0 / (expBeta * (1.0f - L0) + L0);
+        const bool ok = (m[x] > 0.5f) & (den[x] > denMin);
         const float inv = 1.0f / den[x];
-        const float k1s = ok ? n1[x] * inv : 0.0f;
-        const float k2s = ok ? n2[x] * inv : 0.0f;
+        k1s = keepIf(ok, n1[x] * inv);
+        k2s = keepIf(ok, n2[x] * inv);
         const float kappa = std::sqrt(k1s * k1s + k2s * k2s);
-        const float t = std::clamp(kappa / eps, 0.0f, 1.0f);
+        const float t = min1(kappa / eps);  // kappa >= 0, eps > 0: no lower clamp needed
         const float Lp = kappa + t * t * (3.0f - 2.0f * t) * (L - kappa);
-        const float q = kappa > 0.0f ? Lp / kappa : 0.0f;
-        if (!lod) {
+        q = keepIf(kappa > 0.0f, Lp / kappa);
+      };
+      if (!lod) {
+        for (int x = 0; x < w; ++x) {
+          float k1s, k2s, L, q;
+          pixel(x, k1s, k2s, L, q);
           k1sRow[x] = k1s;
           k2sRow[x] = k2s;
           LRow[x] = L;
           Sx[x] = k1s * q;
           Sy[x] = k2s * q;
-        } else {
-          const float wgt = jIndex[x] == self ? 1.0f - tBlend[x] : (jIndex[x] + 1.0f == self ? tBlend[x] : 0.0f);
+        }
+      } else {
+        for (int x = 0; x < w; ++x) {
+          float k1s, k2s, L, q;
+          pixel(x, k1s, k2s, L, q);
+          const float wgt = keepIf(jIndex[x] == self, 1.0f - tBlend[x]) + keepIf(jIndex[x] + 1.0f == self, tBlend[x]);
           Sx[x] += wgt * k1s * q;
           Sy[x] += wgt * k2s * q;
         }
