@@ -1,6 +1,7 @@
 #include "renderer/frame_renderer.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <map>
 
@@ -210,6 +211,27 @@ Result<void> FrameRenderer::setParams(const DescriptorParams& descriptor, const 
 }
 
 void FrameRenderer::record(VkCommandBuffer cmd) { graph_->record(cmd); }
+
+Result<std::vector<PassTiming>> FrameRenderer::profilePasses() {
+  const VulkanContext& ctx = *impl_->ctx;
+  using Clock = std::chrono::steady_clock;
+  auto since = [](Clock::time_point t0) { return std::chrono::duration<double, std::milli>(Clock::now() - t0).count(); };
+  // What a submission costs by itself (the fastest of a few empty ones) is taken off each pass.
+  double overhead = 1e30;
+  for (int i = 0; i < 5; ++i) {
+    const auto t0 = Clock::now();
+    AR_TRY(ctx.submitAndWait([](VkCommandBuffer) {}));
+    overhead = std::min(overhead, since(t0));
+  }
+  std::vector<PassTiming> out;
+  const uint32_t n = graph_->slotCount();
+  for (uint32_t slot = 0; slot < n; ++slot) {
+    const auto t0 = Clock::now();
+    AR_TRY(ctx.submitAndWait([&](VkCommandBuffer cmd) { graph_->recordSlots(cmd, slot, slot + 1, slot + 1 == n); }));
+    out.push_back({graph_->slotName(slot), std::max(0.0, since(t0) - overhead)});
+  }
+  return out;
+}
 
 Result<RenderedFrame> FrameRenderer::render() {
   const VulkanContext& ctx = *impl_->ctx;

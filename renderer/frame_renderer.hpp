@@ -67,6 +67,11 @@ public:
   /// Standalone: records, submits, waits and reads the requested channels back.
   Result<RenderedFrame> render();
 
+  /// Standalone profiling: submits each pass of the graph on its own and times it on the
+  /// host (wall clock, less the time of an empty submission). For devices whose timestamps cannot split the
+  /// frame per pass (lavapipe); the frame's results are the same as render()'s.
+  Result<std::vector<PassTiming>> profilePasses();
+
   const FrameConfig& config() const { return config_; }
   const CompiledGraph& graph() const { return *graph_; }
 

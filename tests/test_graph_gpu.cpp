@@ -137,6 +137,16 @@ TEST_F(GpuTest, RasterThenThreeComputePassesMatchCpu) {
   auto timings = (*cg)->timings();
   AR_ASSERT_OK(timings);
   ASSERT_EQ(timings->size(), 4u);
+  // Pass by pass, one submission each (what host-side profiling does): same result, and the
+  // barriers still order everything across submissions.
+  for (uint32_t slot = 0; slot < (*cg)->slotCount(); ++slot)
+    AR_ASSERT_OK(ctx().submitAndWait([&](VkCommandBuffer cmd) {
+      (*cg)->recordSlots(cmd, slot, slot + 1, slot + 1 == (*cg)->slotCount());
+    }));
+  EXPECT_EQ((*cg)->slotName(0), "Raster");
+  auto sliced = readOutput(**cg, d);
+  AR_ASSERT_OK(sliced);
+  for (uint32_t i = 0; i < W * H; ++i) ASSERT_EQ((*sliced)[i], 9.0f * ramp(i % W, i / W) + 3.0f) << i;
   EXPECT_EQ((*timings)[0].name, "Raster");
   EXPECT_EQ((*timings)[3].name, "Sample");
   for (const auto& t : *timings) {

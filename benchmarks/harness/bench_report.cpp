@@ -137,7 +137,13 @@ std::string toMarkdown(const BenchReport& r) {
   o << "- Device: " << m.deviceName << " (" << m.deviceType << "), driver " << m.driverName << " " << m.driverInfo
     << " (version " << m.driverVersion << "), Vulkan " << m.apiVersion << "\n";
   o << "- Each figure: median [min–max] over " << r.settings.repeats << " timed frames after " << r.settings.warmup
-    << " warm-up frame(s), in ms. GPU times are the render graph's timestamps; wall is FrameRenderer::render() "
+    << " warm-up frame(s), in ms. "
+    << (m.deviceType == "CPU"
+            ? "On this CPU device every GPU figure (frame GPU, raster, descriptor, style, per pass, ratio) is the host "
+              "time of each pass submitted on its own (FrameRenderer::profilePasses, less an empty submission), "
+              "because lavapipe's timestamps attribute compute work to later passes and undercount the frame; "
+            : "GPU figures are the render graph's timestamps; ")
+    << "wall is FrameRenderer::render() "
        "on the host (submit, wait, read-back of 7 channels and the style). \"Descriptor\" is SPEC sections 3–7 "
        "(+ section 8 with LOD); the peer computes the same from the module's own G-buffer.\n\n";
 

@@ -183,6 +183,7 @@ Result<FrameResult> benchFrame(const VulkanContext& ctx, const Mesh& mesh, const
   if (!camera) return camera.error();
   (*renderer)->setCamera(*camera);
 
+  const bool hostProfile = ctx.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
   for (int i = 0; i < settings.warmup; ++i) {
     auto f = (*renderer)->render();
     if (!f) return f.error();
@@ -201,9 +202,24 @@ Result<FrameResult> benchFrame(const VulkanContext& ctx, const Mesh& mesh, const
     const double w = msSince(t0);
     if (!f) return f.error();
     wall.push_back(w);
-    gpu.push_back(f->gpuMilliseconds);
     std::array<double, kStageCount> sum{};
-    for (const PassTiming& p : f->timings) {
+    // lavapipe's timestamps attribute compute work to later passes, so on a CPU device each
+    // pass is timed on the host, submitted on its own (docs/PERFORMANCE.md).
+    std::vector<PassTiming> passTimes = f->timings;
+    if (hostProfile) {
+      auto prof = (*renderer)->profilePasses();
+      if (!prof) return prof.error();
+      passTimes = std::move(*prof);
+    }
+    // On lavapipe the timestamps also undercount the frame (about half of one submission's
+    // host time), so there the frame figure is the sum of the host-timed passes.
+    double frameMs = f->gpuMilliseconds;
+    if (hostProfile) {
+      frameMs = 0.0;
+      for (const PassTiming& p : passTimes) frameMs += p.milliseconds;
+    }
+    gpu.push_back(frameMs);
+    for (const PassTiming& p : passTimes) {
       sum[static_cast<size_t>(classifyPass(p.name))] += p.milliseconds;
       if (!perPass.count(p.name)) order.push_back(p.name);
       perPass[p.name].push_back(p.milliseconds);

@@ -1,5 +1,6 @@
 #include "engine/graph/compiled_graph.hpp"
 
+#include <algorithm>
 #include <limits>
 
 namespace ar {
@@ -108,65 +109,75 @@ void CompiledGraph::emitBarriers(VkCommandBuffer cmd, const std::vector<PlannedB
 }
 
 void CompiledGraph::record(VkCommandBuffer cmd) {
-  const auto& vk = ctx_->vk();
-  if (queryPool_) vk.vkCmdResetQueryPool(cmd, queryPool_, 0, static_cast<uint32_t>(plan_.order.size() * 2));
-  const bool labels = options_.debugLabels && ctx_->debugUtils();
-  PassRecordContext rc(*this, cmd);
-  for (uint32_t slot = 0; slot < plan_.order.size(); ++slot) {
-    const PassDecl& pass = graph_.passes()[plan_.order[slot]];
-    if (labels) {
-      VkDebugUtilsLabelEXT label{VK_STRUCTURE_TYPE_DEBUG_UTILS_LABEL_EXT};
-      label.pLabelName = pass.name.c_str();
-      ctx_->cmdBeginDebugLabel()(cmd, &label);
-    }
-    if (options_.poisonImages) poisonFirstUses(cmd, slot);
-    else emitBarriers(cmd, plan_.barriers[slot]);
-    if (queryPool_) vk.vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, queryPool_, slot * 2);
-    if (pass.type == PassType::Raster) {
-      std::vector<VkRenderingAttachmentInfo> colors;
-      VkExtent2D ext{graph_.width(), graph_.height()};
-      for (const AttachmentDecl& a : pass.colorAttachments) {
-        VkRenderingAttachmentInfo ai{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-        ai.imageView = view(a.image);
-        ai.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-        ai.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-        ai.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-        ai.clearValue = a.clear;
-        colors.push_back(ai);
-        ext = extent(a.image);
-      }
-      VkRenderingAttachmentInfo depth{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
-      if (pass.hasDepth) {
-        depth.imageView = view(pass.depthAttachment.image);
-        depth.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
-        depth.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
-        depth.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
-        depth.clearValue = pass.depthAttachment.clear;
-        if (pass.colorAttachments.empty()) ext = extent(pass.depthAttachment.image);
-      }
-      VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
-      ri.renderArea = {{0, 0}, ext};
-      ri.layerCount = 1;
-      ri.colorAttachmentCount = static_cast<uint32_t>(colors.size());
-      ri.pColorAttachments = colors.data();
-      ri.pDepthAttachment = pass.hasDepth ? &depth : nullptr;
-      vk.vkCmdBeginRendering(cmd, &ri);
-      // Viewport with negative height would flip; the module keeps Vulkan's convention and
-      // flips in the projection instead, so row 0 is the top of the image.
-      VkViewport vp{0.0f, 0.0f, static_cast<float>(ext.width), static_cast<float>(ext.height), 0.0f, 1.0f};
-      VkRect2D sc{{0, 0}, ext};
-      vk.vkCmdSetViewport(cmd, 0, 1, &vp);
-      vk.vkCmdSetScissor(cmd, 0, 1, &sc);
-      if (pass.record) pass.record(rc);
-      vk.vkCmdEndRendering(cmd);
-    } else if (pass.record) {
-      pass.record(rc);
-    }
-    if (queryPool_) vk.vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, queryPool_, slot * 2 + 1);
-    if (labels) ctx_->cmdEndDebugLabel()(cmd);
-  }
+  if (queryPool_) ctx_->vk().vkCmdResetQueryPool(cmd, queryPool_, 0, static_cast<uint32_t>(plan_.order.size() * 2));
+  for (uint32_t slot = 0; slot < plan_.order.size(); ++slot) recordSlot(cmd, slot, queryPool_ != VK_NULL_HANDLE);
   emitBarriers(cmd, plan_.finalBarriers);
   recorded_ = true;
+}
+
+void CompiledGraph::recordSlots(VkCommandBuffer cmd, uint32_t first, uint32_t last, bool finalBarriers) {
+  last = std::min<uint32_t>(last, static_cast<uint32_t>(plan_.order.size()));
+  for (uint32_t slot = first; slot < last; ++slot) recordSlot(cmd, slot, false);
+  if (finalBarriers) emitBarriers(cmd, plan_.finalBarriers);
+}
+
+const std::string& CompiledGraph::slotName(uint32_t slot) const { return graph_.passes()[plan_.order[slot]].name; }
+
+void CompiledGraph::recordSlot(VkCommandBuffer cmd, uint32_t slot, bool timestamps) {
+  const auto& vk = ctx_->vk();
+  const bool labels = options_.debugLabels && ctx_->debugUtils();
+  PassRecordContext rc(*this, cmd);
+  const PassDecl& pass = graph_.passes()[plan_.order[slot]];
+  if (labels) {
+    VkDebugUtilsLabelEXT label{VK_STRUCTURE_TYPE_DEBUG_UTILS_LABEL_EXT};
+    label.pLabelName = pass.name.c_str();
+    ctx_->cmdBeginDebugLabel()(cmd, &label);
+  }
+  if (options_.poisonImages) poisonFirstUses(cmd, slot);
+  else emitBarriers(cmd, plan_.barriers[slot]);
+  if (timestamps) vk.vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, queryPool_, slot * 2);
+  if (pass.type == PassType::Raster) {
+    std::vector<VkRenderingAttachmentInfo> colors;
+    VkExtent2D ext{graph_.width(), graph_.height()};
+    for (const AttachmentDecl& a : pass.colorAttachments) {
+      VkRenderingAttachmentInfo ai{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+      ai.imageView = view(a.image);
+      ai.imageLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+      ai.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+      ai.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+      ai.clearValue = a.clear;
+      colors.push_back(ai);
+      ext = extent(a.image);
+    }
+    VkRenderingAttachmentInfo depth{VK_STRUCTURE_TYPE_RENDERING_ATTACHMENT_INFO};
+    if (pass.hasDepth) {
+      depth.imageView = view(pass.depthAttachment.image);
+      depth.imageLayout = VK_IMAGE_LAYOUT_DEPTH_ATTACHMENT_OPTIMAL;
+      depth.loadOp = VK_ATTACHMENT_LOAD_OP_CLEAR;
+      depth.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+      depth.clearValue = pass.depthAttachment.clear;
+      if (pass.colorAttachments.empty()) ext = extent(pass.depthAttachment.image);
+    }
+    VkRenderingInfo ri{VK_STRUCTURE_TYPE_RENDERING_INFO};
+    ri.renderArea = {{0, 0}, ext};
+    ri.layerCount = 1;
+    ri.colorAttachmentCount = static_cast<uint32_t>(colors.size());
+    ri.pColorAttachments = colors.data();
+    ri.pDepthAttachment = pass.hasDepth ? &depth : nullptr;
+    vk.vkCmdBeginRendering(cmd, &ri);
+    // Viewport with negative height would flip; the module keeps Vulkan's convention and
+    // flips in the projection instead, so row 0 is the top of the image.
+    VkViewport vp{0.0f, 0.0f, static_cast<float>(ext.width), static_cast<float>(ext.height), 0.0f, 1.0f};
+    VkRect2D sc{{0, 0}, ext};
+    vk.vkCmdSetViewport(cmd, 0, 1, &vp);
+    vk.vkCmdSetScissor(cmd, 0, 1, &sc);
+    if (pass.record) pass.record(rc);
+    vk.vkCmdEndRendering(cmd);
+  } else if (pass.record) {
+    pass.record(rc);
+  }
+  if (timestamps) vk.vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, queryPool_, slot * 2 + 1);
+  if (labels) ctx_->cmdEndDebugLabel()(cmd);
 }
 
 void CompiledGraph::poisonFirstUses(VkCommandBuffer cmd, uint32_t slot) const {

@@ -72,6 +72,15 @@ public:
   /// Records every live pass with its barriers into `cmd` (which must be recording).
   void record(VkCommandBuffer cmd);
 
+  /// Records only the execution slots [first, last) with their barriers (and, with
+  /// `finalBarriers`, the graph's closing barriers), without timestamps. Recording every slot
+  /// in order, in one or several command buffers submitted in that order, is equivalent to
+  /// record(): profilers use it to time each pass on the host where device timestamps are
+  /// unreliable (lavapipe attributes compute work to later timestamps).
+  void recordSlots(VkCommandBuffer cmd, uint32_t first, uint32_t last, bool finalBarriers);
+  uint32_t slotCount() const { return static_cast<uint32_t>(plan_.order.size()); }
+  const std::string& slotName(uint32_t slot) const;
+
   const GraphPlan& plan() const { return plan_; }
   const RenderGraph& graph() const { return graph_; }
   const VulkanContext& context() const { return *ctx_; }
@@ -89,6 +98,7 @@ private:
   CompiledGraph(const VulkanContext& ctx, RenderGraph graph) : ctx_(&ctx), graph_(std::move(graph)) {}
   void emitBarriers(VkCommandBuffer cmd, const std::vector<PlannedBarrier>& barriers) const;
   void poisonFirstUses(VkCommandBuffer cmd, uint32_t slot) const;
+  void recordSlot(VkCommandBuffer cmd, uint32_t slot, bool timestamps);
 
   const VulkanContext* ctx_;
   RenderGraph graph_;
