@@ -329,6 +329,6 @@ int main(int argc, char** argv) {
   const double prep = std::chrono::duration<double>(tStart - t0).count();
   std::printf("ar-dump: %u frame%s of %ux%u (%s), %zu files in %s\n", frames, frames == 1 ? "" : "s", cfg.width, cfg.height,
               mesh.empty() ? "default scene" : mesh.c_str(), written.size(), fs::absolute(out).c_str());
-  std::printf("ar-dump: %.1f ms per frame (GPU %.1f ms), setup %.2f s\n", 1000.0 * total / frames, gpuMs / frames, prep);
+  std::printf("ar-dump: %.1f ms per frame (graph timestamps %.1f ms), setup %.2f s\n", 1000.0 * total / frames, gpuMs / frames, prep);
   return 0;
 }

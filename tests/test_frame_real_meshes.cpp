@@ -1,0 +1,72 @@
+// Robustness of the whole frame on the real meshes of ../shared/data (scans with holes, CAD
+// creases, open patches, glTF seams): every channel finite, S inside the unit disc, styles in
+// [0, 1], under validation, with every graph image poisoned before use.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "engine/mesh/prepare.hpp"
+#include "renderer/frame_renderer.hpp"
+#include "tests/support/gpu_fixture.hpp"
+
+namespace ar {
+namespace {
+
+class RealMeshFrame : public test::GpuTest, public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(RealMeshFrame, EveryChannelIsFiniteAndInRange) {
+  const std::string path = std::string(AR_SHARED_DATA_DIR) + "/" + GetParam();
+  ASSERT_TRUE(std::filesystem::exists(path)) << "test data missing: " << path;
+  StyleParams style;
+  PrepareOptions po;
+  po.multiScaleLevels = static_cast<int>(style.levels);
+  auto mesh = prepareMesh(path, po);
+  AR_ASSERT_OK(mesh);
+  FrameConfig cfg;
+  cfg.width = 72;
+  cfg.height = 56;
+  cfg.descriptor.alpha = mesh->autoAlpha;
+  cfg.poisonImages = true;
+  auto fr = FrameRenderer::create(ctx(), *mesh, cfg);
+  AR_ASSERT_OK(fr);
+  auto cam = orbitCameraFit(mesh->positions, 72.0f / 56.0f, OrbitParams{});
+  AR_ASSERT_OK(cam);
+  (*fr)->setCamera(*cam);
+  auto rf = (*fr)->render();  // render() itself refuses non-finite channels
+  AR_ASSERT_OK(rf);
+  const ExrChannel *mask = nullptr, *sx = nullptr, *sy = nullptr;
+  for (const auto& c : rf->channels) {
+    if (c.name == "mask") mask = &c;
+    if (c.name == "S.X") sx = &c;
+    if (c.name == "S.Y") sy = &c;
+  }
+  ASSERT_TRUE(mask && sx && sy);
+  size_t covered = 0;
+  for (size_t i = 0; i < mask->data.size(); ++i) {
+    covered += mask->data[i] > 0.5f;
+    ASSERT_LE(std::hypot(sx->data[i], sy->data[i]), 1.0f + 1e-5f) << i;
+  }
+  EXPECT_GT(covered, mask->data.size() / 20) << "the framed mesh covers part of the image";
+  ASSERT_EQ(rf->styles.size(), allStyles().size());
+  for (const auto& [s, img] : rf->styles)
+    for (float v : img.pixels) {
+      ASSERT_TRUE(std::isfinite(v)) << styleName(s);
+      ASSERT_GE(v, -1e-6f) << styleName(s);
+      ASSERT_LE(v, 1.0f + 1e-6f) << styleName(s);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(SharedData, RealMeshFrame,
+                         ::testing::Values("meshes/stanford-bunny.obj", "meshes/cow.obj", "meshes/fandisk.obj",
+                                           "meshes/spot.obj", "meshes/teapot.obj", "gltf/suzanne.gltf",
+                                           "gltf/bulge_morph.glb", "gltf/bending_tube_skin.glb"),
+                         [](const ::testing::TestParamInfo<const char*>& i) {
+                           std::string n = std::filesystem::path(i.param).stem().string();
+                           for (char& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return n;
+                         });
+
+} // namespace
+} // namespace ar
