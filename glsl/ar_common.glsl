@@ -33,4 +33,26 @@ float arHypot(float a, float b) {
   return s * sqrt(u * u + v * v);
 }
 
+// λ, the largest eigenvalue of the Di Zenzo tensor N of d = (∂x a1, ∂y a1, ∂x a2, ∂y a2)
+// (SPEC section 6): (N11 + N22)/2 + hypot((N11 − N22)/2, N12); both terms ≥ 0, nothing
+// cancels, and the scaled hypot keeps tiny tensors from underflowing.
+float arDiZenzoLambda(vec4 d) {
+  const float n11 = d.x * d.x + d.z * d.z;
+  const float n12 = d.x * d.y + d.z * d.w;
+  const float n22 = d.y * d.y + d.w * d.w;
+  return 0.5 * (n11 + n22) + arHypot(0.5 * (n11 - n22), n12);
+}
+
+// L = E_β(S_αL(σ^(2γ)·λ)) (SPEC section 6); the host passes σ^(2γ)·K/αL and exp(β).
+float arCurvedness(float lambda, float lambdaScale, float expBeta) {
+  return arEmphasis(arTanh(lambda * lambdaScale), expBeta);
+}
+
+// S = D·L' with D = K*/κ, L' = mix(κ, L, smoothstep(0, ε, κ)), 0 where κ = 0 (SPEC section 7).
+vec2 arCombine(vec2 k, float L, float epsilon) {
+  const float kappa = arHypot(k.x, k.y);
+  const float Lp = mix(kappa, L, smoothstep(0.0, epsilon, kappa));
+  return kappa > 0.0 ? k * (Lp / kappa) : vec2(0.0);
+}
+
 #endif

@@ -18,12 +18,8 @@ layout(push_constant) uniform Push {
 void main() {
   const ivec2 p = ivec2(gl_GlobalInvocationID.xy);
   if (any(greaterThanEqual(p, imageSize(uGradients)))) return;
-  const vec4 d = imageLoad(uGradients, p);
-  const float n11 = d.x * d.x + d.z * d.z;
-  const float n12 = d.x * d.y + d.z * d.w;
-  const float n22 = d.y * d.y + d.w * d.w;
-  const float lambda = 0.5 * (n11 + n22) + arHypot(0.5 * (n11 - n22), n12);
-  const float L = arEmphasis(arTanh(lambda * pc.lambdaScale), pc.expBeta);
+  const float lambda = arDiZenzoLambda(imageLoad(uGradients, p));
+  const float L = arCurvedness(lambda, pc.lambdaScale, pc.expBeta);
   imageStore(uLambda, p, vec4(lambda));
   imageStore(uL, p, vec4(L));
 }

@@ -14,10 +14,6 @@ layout(push_constant) uniform Push { float epsilon; } pc;
 void main() {
   const ivec2 p = ivec2(gl_GlobalInvocationID.xy);
   if (any(greaterThanEqual(p, imageSize(uS)))) return;
-  const vec2 k = imageLoad(uSmoothed, p).xy;
-  const float L = imageLoad(uL, p).x;
-  const float kappa = arHypot(k.x, k.y);
-  const float Lp = mix(kappa, L, smoothstep(0.0, pc.epsilon, kappa));
-  const vec2 S = kappa > 0.0 ? k * (Lp / kappa) : vec2(0.0);
+  const vec2 S = arCombine(imageLoad(uSmoothed, p).xy, imageLoad(uL, p).x, pc.epsilon);
   imageStore(uS, p, vec4(S, 0.0, 0.0));
 }

@@ -19,12 +19,19 @@ Result<std::unique_ptr<CurvednessPass>> CurvednessPass::create(const VulkanConte
   return pass;
 }
 
+namespace {
+// Folded in double: one float rounding instead of three.
+float lambdaScaleOf(float sigma, const DescriptorParams& params) {
+  const double norm = std::pow(static_cast<double>(sigma), 2.0 * params.gamma);
+  return static_cast<float>(norm * scalingK(params.bits) / params.alphaL);
+}
+float expBetaOf(const DescriptorParams& params) { return static_cast<float>(std::exp(static_cast<double>(params.beta))); }
+} // namespace
+
 Result<void> CurvednessPass::setParams(const DescriptorParams& params) {
   AR_TRY(validate(params));
-  // Folded in double: one float rounding instead of three.
-  const double norm = std::pow(static_cast<double>(sigma_), 2.0 * params.gamma);
-  push_.lambdaScale = static_cast<float>(norm * scalingK(params.bits) / params.alphaL);
-  push_.expBeta = static_cast<float>(std::exp(static_cast<double>(params.beta)));
+  push_.lambdaScale = lambdaScaleOf(sigma_, params);
+  push_.expBeta = expBetaOf(params);
   return {};
 }
 
@@ -53,6 +60,66 @@ CurvednessPass::Outputs CurvednessPass::addTo(RenderGraph& graph, const Inputs& 
         const VkExtent2D e = rc.extent(L);
         kernel_.dispatch(rc.cmd(), *set, &push_, sizeof(Push), groupCount(e.width, kWorkgroupEdge),
                          groupCount(e.height, kWorkgroupEdge));
+      });
+  return out;
+}
+
+Result<std::unique_ptr<FusedCurvednessPass>> FusedCurvednessPass::create(const VulkanContext& ctx,
+                                                                         std::shared_ptr<const GaussianTaps> taps,
+                                                                         const DescriptorParams& params) {
+  if (!taps) return makeError(ErrorCode::InvalidArgument, "FusedCurvednessPass needs a Gaussian tap table");
+  std::unique_ptr<FusedCurvednessPass> pass(new FusedCurvednessPass());
+  pass->taps_ = std::move(taps);
+  AR_TRY(pass->setParams(params));
+  // Binding 2 is the tap table, as in every filter kernel (AR_TAPS_BINDING).
+  constexpr VkDescriptorType bindings[] = {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+                                           VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
+                                           VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE};
+  const SpecConstant spec[] = {pass->taps_->radiusConstant()};
+  auto k = ComputeKernel::create(ctx, "normal_gradient_v_fused.comp", bindings, sizeof(Push), kMaxGraphsPerPass, spec);
+  if (!k) return k.error();
+  pass->kernel_ = std::move(*k);
+  return pass;
+}
+
+Result<void> FusedCurvednessPass::setParams(const DescriptorParams& params) {
+  AR_TRY(validate(params));
+  push_.lambdaScale = lambdaScaleOf(sigma(), params);
+  push_.expBeta = expBetaOf(params);
+  push_.epsilon = params.epsilon;
+  return {};
+}
+
+FusedCurvednessPass::Outputs FusedCurvednessPass::addTo(RenderGraph& graph, const Inputs& in) {
+  const float s = sigma();
+  Outputs out;
+  out.lambda = graph.createImage(scaledName("lambda", s), {VK_FORMAT_R32_SFLOAT});
+  out.L = graph.createImage(scaledName("L", s), {VK_FORMAT_R32_SFLOAT});
+  out.S = graph.createImage(scaledName("S", s), {VK_FORMAT_R32G32_SFLOAT});
+  sets_.push_back(std::make_unique<VkDescriptorSet>(VK_NULL_HANDLE));
+  VkDescriptorSet* set = sets_.back().get();
+  const ImageHandle mid = in.horizontal, k = in.smoothed, lambda = out.lambda, L = out.L, S = out.S;
+  graph.addPass(scaledName("NormalGradientV+Curvedness+Combine", s), PassType::Compute)
+      .read(mid, Access::StorageReadCompute)
+      .read(k, Access::StorageReadCompute)
+      .write(lambda, Access::StorageWriteCompute)
+      .write(L, Access::StorageWriteCompute)
+      .write(S, Access::StorageWriteCompute)
+      .onSetup([this, set, mid, k, lambda, L, S](PassResources& res) -> Result<void> {
+        auto ds = kernel_.allocateSet();
+        if (!ds) return ds.error();
+        *set = *ds;
+        kernel_.writeImage(*set, 0, res.view(mid));
+        kernel_.writeImage(*set, 1, res.view(k));
+        kernel_.writeBuffer(*set, 2, taps_->buffer());
+        kernel_.writeImage(*set, 3, res.view(lambda));
+        kernel_.writeImage(*set, 4, res.view(L));
+        kernel_.writeImage(*set, 5, res.view(S));
+        return {};
+      })
+      .onRecord([this, set, S](PassRecordContext& rc) {
+        const VkExtent2D e = rc.extent(S);
+        kernel_.dispatch(rc.cmd(), *set, &push_, sizeof(Push), groupCount(e.width, kWorkgroupEdge), verticalGroupsY(e.height));
       });
   return out;
 }

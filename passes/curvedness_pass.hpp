@@ -53,4 +53,50 @@ private:
   std::vector<std::unique_ptr<VkDescriptorSet>> sets_;
 };
 
+/// The chain's fused path: the vertical half of the normal gradients (NormalGradientPass),
+/// the curvedness (CurvednessPass) and the combining (DescriptorCombinePass) in one graph pass
+/// "NormalGradientV+Curvedness+Combine[σ]". Each invocation filters 8 outputs along y, keeps
+/// their four derivatives in registers and writes λ (R32F), L (R32F) and S (RG32F) from them
+/// and k̂* at the same pixel, with the same formulas (glsl/ar_common.glsl) as the three separate
+/// kernels: the RGBA32F gradients image, its store and reload, the reload of L and two
+/// dispatches are saved. σ is fixed at creation; γ, αL, β, B and ε are record-time parameters.
+class FusedCurvednessPass {
+public:
+  struct Inputs {
+    ImageHandle horizontal;  ///< RGBA32F (a1 ⊗ g', a1 ⊗ g, a2 ⊗ g', a2 ⊗ g), NormalGradientPass::addHorizontalTo
+    ImageHandle smoothed;    ///< RG32F (k̂1*, k̂2*), CurvatureSmoothPass
+  };
+  struct Outputs {
+    ImageHandle lambda;  ///< R32F λ
+    ImageHandle L;       ///< R32F L
+    ImageHandle S;       ///< RG32F S
+  };
+
+  /// Creates the kernel for scale `taps->sigma()`; params validated (InvalidArgument otherwise).
+  static Result<std::unique_ptr<FusedCurvednessPass>> create(const VulkanContext& ctx,
+                                                             std::shared_ptr<const GaussianTaps> taps,
+                                                             const DescriptorParams& params);
+
+  /// Declares the pass; the callbacks capture `this` (see CurvatureSmoothPass::addTo).
+  Outputs addTo(RenderGraph& graph, const Inputs& inputs);
+
+  /// Takes γ, αL, β, B and ε for the next recordings (validated first; on failure nothing changes).
+  Result<void> setParams(const DescriptorParams& params);
+
+  float sigma() const { return taps_->sigma(); }
+
+private:
+  struct Push {
+    float lambdaScale;  // σ^(2γ)·K/αL
+    float expBeta;      // exp(β)
+    float epsilon;      // ε
+  };
+  FusedCurvednessPass() = default;
+
+  std::shared_ptr<const GaussianTaps> taps_;
+  ComputeKernel kernel_;
+  Push push_{};
+  std::vector<std::unique_ptr<VkDescriptorSet>> sets_;
+};
+
 } // namespace ar

@@ -16,14 +16,11 @@ Result<std::unique_ptr<DescriptorChain>> DescriptorChain::create(const VulkanCon
     if (!smooth) return smooth.error();
     auto gradient = NormalGradientPass::create(ctx, lv.taps);
     if (!gradient) return gradient.error();
-    auto curvedness = CurvednessPass::create(ctx, s, params);
-    if (!curvedness) return curvedness.error();
-    auto combine = DescriptorCombinePass::create(ctx, s, params);
-    if (!combine) return combine.error();
+    auto fused = FusedCurvednessPass::create(ctx, lv.taps, params);
+    if (!fused) return fused.error();
     lv.smooth = std::move(*smooth);
     lv.gradient = std::move(*gradient);
-    lv.curvedness = std::move(*curvedness);
-    lv.combine = std::move(*combine);
+    lv.fused = std::move(*fused);
     chain->levels_.push_back(std::move(lv));
   }
   auto lod = LodBlendPass::create(ctx, params);
@@ -46,11 +43,12 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
     DescriptorLevelImages li;
     li.sigma = lv.taps->sigma();
     li.smoothedCurvature = lv.smooth->addTo(graph, {gbuffer.curvature}).smoothed;
-    li.gradients = lv.gradient->addTo(graph, {gbuffer.normal}).gradients;
-    const CurvednessPass::Outputs c = lv.curvedness->addTo(graph, {li.gradients});
-    li.lambda = c.lambda;
-    li.L = c.L;
-    li.S = lv.combine->addTo(graph, {li.smoothedCurvature, li.L}).S;
+    // NormalGradientV, Curvedness and DescriptorCombine as one pass: no gradients image.
+    const ImageHandle horizontal = lv.gradient->addHorizontalTo(graph, {gbuffer.normal});
+    const FusedCurvednessPass::Outputs f = lv.fused->addTo(graph, {horizontal, li.smoothedCurvature});
+    li.lambda = f.lambda;
+    li.L = f.L;
+    li.S = f.S;
     out.levels.push_back(li);
   }
   auto sigma = lod_->addTargetSigma(graph, {gbuffer.curvature, sigmaMap});
@@ -96,8 +94,7 @@ Result<void> DescriptorChain::setParams(const DescriptorParams& p) {
   AR_TRY(lod_->setParams(p));
   for (Level& lv : levels_) {
     AR_TRY(lv.smooth->setParams(p));
-    AR_TRY(lv.curvedness->setParams(p));
-    AR_TRY(lv.combine->setParams(p));
+    AR_TRY(lv.fused->setParams(p));
   }
   params_ = p;
   return {};

@@ -2,7 +2,9 @@
 /// @file descriptor_chain.hpp
 /// The whole Apparent Relief descriptor on the GPU (SPEC.md sections 3-8): for each scale
 /// (one at params.sigma with LodMode::Off, else the M geometric scales σ_j)
-///   CurvatureSmoothH/V → k̂*,  NormalGradientH/V → ∇a_c,  Curvedness → λ, L,  DescriptorCombine → S_j,
+///   CurvatureSmoothH/V → k̂*,  NormalGradientH → (a_c ⊗ g', a_c ⊗ g) along x,
+///   NormalGradientV+Curvedness+Combine → λ, L, S_j (FusedCurvednessPass: the vertical half of
+///   ∇a_c, the curvedness and the combining in one pass, no gradients image),
 /// then, with LOD, LodSigma → σ(p) and LodBlend.S → S.
 ///
 /// Typical use:
@@ -40,7 +42,9 @@ namespace ar {
 struct DescriptorLevelImages {
   float sigma = 0.0f;
   ImageHandle smoothedCurvature;  ///< RG32F (k̂1*, k̂2*)
-  ImageHandle gradients;          ///< RGBA32F (∂x a1, ∂y a1, ∂x a2, ∂y a2)
+  /// RGBA32F (∂x a1, ∂y a1, ∂x a2, ∂y a2): not produced by the chain (invalid handle), whose
+  /// fused pass keeps the gradients in registers; NormalGradientPass::addTo gives them.
+  ImageHandle gradients;
   ImageHandle lambda;             ///< R32F λ
   ImageHandle L;                  ///< R32F L
   ImageHandle S;                  ///< RG32F S_j
@@ -82,8 +86,7 @@ private:
     std::shared_ptr<GaussianTaps> taps;
     std::unique_ptr<CurvatureSmoothPass> smooth;
     std::unique_ptr<NormalGradientPass> gradient;
-    std::unique_ptr<CurvednessPass> curvedness;
-    std::unique_ptr<DescriptorCombinePass> combine;
+    std::unique_ptr<FusedCurvednessPass> fused;
   };
   DescriptorChain() = default;
 

@@ -37,4 +37,13 @@ NormalGradientPass::Outputs NormalGradientPass::addTo(RenderGraph& graph, const 
   return out;
 }
 
+ImageHandle NormalGradientPass::addHorizontalTo(RenderGraph& graph, const Inputs& in) {
+  const float s = sigma();
+  const ImageHandle mid = graph.createImage(scaledName("NormalGradientH", s), {VK_FORMAT_R32G32B32A32_SFLOAT});
+  sets_.push_back(std::make_unique<Sets>());
+  addFilterPass(graph, scaledName("NormalGradientH", s), horizontal_, *taps_, FilterAxis::Horizontal, in.normal, mid,
+                &sets_.back()->horizontal, nullptr, 0);
+  return mid;
+}
+
 } // namespace ar

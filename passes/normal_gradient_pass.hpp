@@ -6,7 +6,9 @@
 /// (f ⊗ h)(x) = Σ_t f(x − t)h(t), g'(t) = −t·e(t)/Σu²e(u): the ramp f = x gives +1.
 /// Two graph passes: "NormalGradientH[σ]" reads the G-buffer's normal image and writes RGBA32F
 /// (a1 ⊗ g', a1 ⊗ g, a2 ⊗ g', a2 ⊗ g) along x; "NormalGradientV[σ]" filters along y into RGBA32F
-/// (∂x a1, ∂y a1, ∂x a2, ∂y a2). No record-time parameters.
+/// (∂x a1, ∂y a1, ∂x a2, ∂y a2). No record-time parameters. DescriptorChain uses only the
+/// horizontal half (addHorizontalTo) and fuses the vertical one with the curvedness and the
+/// combining (FusedCurvednessPass).
 
 #include <memory>
 #include <vector>
@@ -34,6 +36,11 @@ public:
   /// Declares the two passes and their images. The callbacks capture `this`: the pass object
   /// must outlive every graph compiled from the declaration (at most kMaxGraphsPerPass).
   Outputs addTo(RenderGraph& graph, const Inputs& inputs);
+
+  /// Declares only "NormalGradientH[σ]" and returns its RGBA32F intermediate, for
+  /// FusedCurvednessPass (passes/curvedness_pass.hpp), which does the vertical half itself.
+  /// Same lifetime rules as addTo.
+  ImageHandle addHorizontalTo(RenderGraph& graph, const Inputs& inputs);
 
   float sigma() const { return taps_->sigma(); }
 
