@@ -4,7 +4,9 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -127,6 +129,57 @@ TEST(ArDump, ExportsBuiltinTextures) {
   fs::remove_all(dir);
 }
 
+std::string base64(const std::vector<uint8_t>& bytes) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    uint32_t v = uint32_t(bytes[i]) << 16;
+    if (i + 1 < bytes.size()) v |= uint32_t(bytes[i + 1]) << 8;
+    if (i + 2 < bytes.size()) v |= bytes[i + 2];
+    out += k[(v >> 18) & 63];
+    out += k[(v >> 12) & 63];
+    out += i + 1 < bytes.size() ? k[(v >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? k[v & 63] : '=';
+  }
+  return out;
+}
+
+// A tetrahedron and a camera node 5 units up +Z looking down -Z: ar-dump must use the file's
+// camera, so the EXR's view matrix is the inverse of the camera node's transform.
+TEST(ArDump, UsesTheGltfCamera) {
+  const float pos[] = {0, 0, 1, 1, 0, -1, -1, 1, -1, -1, -1, -1};
+  const uint16_t idx[] = {0, 1, 2, 0, 2, 3, 0, 3, 1, 1, 3, 2};
+  std::vector<uint8_t> buf(sizeof(pos) + sizeof(idx));
+  std::memcpy(buf.data(), pos, sizeof(pos));
+  std::memcpy(buf.data() + sizeof(pos), idx, sizeof(idx));
+  const std::string gltf = R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0,1]}],
+    "nodes":[{"mesh":0},{"camera":0,"translation":[0,0,5]}],
+    "cameras":[{"type":"perspective","perspective":{"yfov":0.8,"znear":0.1,"zfar":50}}],
+    "meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],
+    "buffers":[{"byteLength":72,"uri":"data:application/octet-stream;base64,)" + base64(buf) + R"("}],
+    "bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":48},{"buffer":0,"byteOffset":48,"byteLength":24}],
+    "accessors":[{"bufferView":0,"componentType":5126,"count":4,"type":"VEC3","min":[-1,-1,-1],"max":[1,1,1]},
+                 {"bufferView":1,"componentType":5123,"count":12,"type":"SCALAR"}]})";
+  const std::string file = (fs::temp_directory_path() / ("ar-dump-camera-" + std::to_string(::getpid()) + ".gltf")).string();
+  std::ofstream(file) << gltf;
+  const std::string dir = tempDir("gltf-camera");
+  const ToolRun r = runDump(file + " -o " + dir + " --width 32 --height 32 --style cel --channels mask");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto frame = ar::readExrFrame(dir + "/frame_0000.exr");
+  ASSERT_TRUE(frame.ok());
+  const auto* view = frame->attribute("ar.view");
+  ASSERT_NE(view, nullptr);
+  const glm::mat4 v = std::get<glm::mat4>(view->value);
+  EXPECT_NEAR(v[3][2], -5.0f, 1e-5f) << "translation of the inverse camera transform";
+  EXPECT_NEAR(v[0][0], 1.0f, 1e-5f);
+  // The tetrahedron sits in front of that camera: some pixels are covered.
+  const auto* mask = frame->channel("mask");
+  ASSERT_NE(mask, nullptr);
+  EXPECT_GT(*std::max_element(mask->data.begin(), mask->data.end()), 0.5f);
+  fs::remove_all(dir);
+  fs::remove(file);
+}
+
 struct BadCase {
   const char* name;
   std::string args;
@@ -183,6 +236,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"unknown_channel", "-o $OUT --channels S.X,bogus", "", "bogus"},
         BadCase{"unknown_option", "-o $OUT --frobnicate", "", "frobnicate"},
         BadCase{"bad_elevation", "-o $OUT --elevation 95", "", "elevation"},
+        BadCase{"gltf_camera_missing", "-o $OUT --camera gltf", "", "no camera"},
         BadCase{"unwritable_output", "-o " + writeFile("plainfile", "x") + "/sub", "", "output folder"},
         BadCase{"no_vulkan_device", "-o $OUT --width 32 --height 32", "VK_ICD_FILENAMES=/nonexistent.json", "Vulkan"}),
     [](const ::testing::TestParamInfo<BadCase>& i) { return std::string(i.param.name); });
