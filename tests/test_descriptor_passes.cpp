@@ -283,7 +283,7 @@ TEST_F(GpuTest, CurvednessMatchesReference) {
     ImageD wantL(W, H);
     for (int y = 0; y < H; ++y)
       for (int x = 0; x < W; ++x)
-        wantL.at(x, y) = ref::emphasisE(ref::scaling(std::pow(sigma, 2.0 * p.gamma) * wantLambda.at(x, y), p.alphaL, K), p.beta);
+        wantL.at(x, y) = ref::emphasis(ref::scaling(std::pow(sigma, 2.0 * p.gamma) * wantLambda.at(x, y), p.alphaL, K), p.beta);
     // λ from exact float inputs: a few roundings, 1e-6 relative (plus a floor for λ ≈ 0).
     auto tl = [&](int x, int y) { return 1e-6 * wantLambda.at(x, y) + 1e-12; };
     EXPECT_WITHIN(compare(*lambda, 1, 0, wantLambda, tl), "lambda");

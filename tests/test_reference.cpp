@@ -29,12 +29,12 @@ TEST(Reference, ScalingAndEmphasis) {
   EXPECT_NEAR(ref::scaling(-0.3, 0.3, K), -254.0 / 255.0, 1e-15);
   EXPECT_EQ(ref::scaling(0.0, 0.3, K), 0.0);
   for (double x : {0.0, 0.1, 0.5, 0.9, 1.0}) {
-    EXPECT_NEAR(ref::emphasisE(x, 0.0), x, 1e-15) << x;  // β = 0 is the identity
-    EXPECT_NEAR(ref::emphasisE(x, 2.0), x / (std::exp(2.0) * (1 - x) + x), 1e-15);
+    EXPECT_NEAR(ref::emphasis(x, 0.0), x, 1e-15) << x;  // β = 0 is the identity
+    EXPECT_NEAR(ref::emphasis(x, 2.0), x / (std::exp(2.0) * (1 - x) + x), 1e-15);
   }
-  EXPECT_EQ(ref::emphasisE(1.0, 3.0), 1.0);
-  EXPECT_LT(ref::emphasisE(0.5, 1.0), 0.5);  // as printed: β > 0 lowers (SPEC section 6 note)
-  EXPECT_GT(ref::emphasisE(0.5, -1.0), 0.5);
+  EXPECT_EQ(ref::emphasis(1.0, 3.0), 1.0);
+  EXPECT_LT(ref::emphasis(0.5, 1.0), 0.5);  // as printed: β > 0 lowers (SPEC section 6 note)
+  EXPECT_GT(ref::emphasis(0.5, -1.0), 0.5);
   EXPECT_EQ(ref::smoothstep(0.0, 1.0, 0.5), 0.5);
   EXPECT_EQ(ref::smoothstep(0.0, 1.0, -3.0), 0.0);
   EXPECT_EQ(ref::smoothstep(0.0, 1.0, 7.0), 1.0);
@@ -424,7 +424,7 @@ TEST(Reference, DepthSigmaFollowsItsFormula) {
 // ∂x a1 = gx, ∂y a2 = gy exactly (ramp response), so λ = max(gx², gy²) and |S| = L.
 double expectedMagnitude(const DescriptorParams& p, double sigma, double lambda) {
   const double K = ref::scalingK(p.bits);
-  return ref::emphasisE(ref::scaling(std::pow(sigma, 2.0 * p.gamma) * lambda, p.alphaL, K), p.beta);
+  return ref::emphasis(ref::scaling(std::pow(sigma, 2.0 * p.gamma) * lambda, p.alphaL, K), p.beta);
 }
 
 TEST(Reference, SphereCentreGivesSAlongTheDiagonal) {

@@ -64,7 +64,7 @@ double scalingK(int bits) {
 
 double scaling(double x, double alpha, double K) { return std::tanh(x * K / alpha); }
 
-double emphasisE(double x, double beta) { return x / (std::exp(beta) * (1.0 - x) + x); }
+double emphasis(double x, double beta) { return x / (std::exp(beta) * (1.0 - x) + x); }
 
 double smoothstep(double e0, double e1, double x) {
   const double t = std::clamp((x - e0) / (e1 - e0), 0.0, 1.0);
@@ -214,7 +214,7 @@ ScaleChannels descriptorAtScale(const GBuffer& gb, const DescriptorParams& p, do
   for (int y = 0; y < gb.h; ++y)
     for (int x = 0; x < gb.w; ++x) {
       const double L0 = scaling(norm * c.lambda.at(x, y), p.alphaL, K);
-      c.L.at(x, y) = emphasisE(L0, p.beta);
+      c.L.at(x, y) = emphasis(L0, p.beta);
       combine(c.k1s.at(x, y), c.k2s.at(x, y), c.L.at(x, y), gb.mask.at(x, y), p.epsilon, c.Sx.at(x, y),
               c.Sy.at(x, y));
     }

@@ -64,9 +64,8 @@ struct GBuffer {
 double scalingK(int bits);
 /// S_α(x) = tanh(x·K/α).
 double scaling(double x, double alpha, double K);
-/// E_β(x) = x / (exp(β)(1 − x) + x). (Named emphasisE, not emphasis, because
-/// tests/support/style_reference.hpp declares its own ar::ref::emphasis with the same formula.)
-double emphasisE(double x, double beta);
+/// E_β(x) = x / (exp(β)(1 − x) + x), the appendix's emphasis (SPEC sections 6 and 10).
+double emphasis(double x, double beta);
 /// GLSL smoothstep(e0, e1, x) and mix(a, b, t) = a + t(b − a).
 double smoothstep(double e0, double e1, double x);
 double mix(double a, double b, double t);

@@ -39,8 +39,6 @@ glm::dvec4 expandRgba(const std::array<double, 4>& t, uint32_t channels) {
 
 double diffuse(glm::dvec3 n, glm::dvec3 l) { return std::max(glm::dot(n, l), 0.0); }
 
-double emphasis(double x, double beta) { return x / (std::exp(beta) * (1.0 - x) + x); }
-
 glm::dvec3 celColor(const Image& arm, glm::dvec2 S) {
   const auto t = sampleBilinear(arm, (S.x + 1.0) / 2.0, (1.0 - S.y) / 2.0);
   return glm::dvec3(expandRgba(t, arm.channels));

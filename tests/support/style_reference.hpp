@@ -10,6 +10,7 @@
 #include <glm/glm.hpp>
 
 #include "engine/image/image.hpp"
+#include "tests/support/reference.hpp"  // ref::emphasis, shared with the descriptor reference
 
 namespace ar::ref {
 
@@ -27,9 +28,6 @@ glm::dvec4 expandRgba(const std::array<double, 4>& texel, uint32_t channels);
 
 /// d = max(n·l, 0).
 double diffuse(glm::dvec3 n, glm::dvec3 l);
-
-/// The emphasis function of the appendix, E_β(x) = x / (exp(β)(1 − x) + x) (SPEC section 6).
-double emphasis(double x, double beta);
 
 /// cel: colour = ARM(S); a 1- or 2-channel ARM gives its first channel as gray, a 3- or
 /// 4-channel ARM its RGB (alpha ignored).
