@@ -23,6 +23,7 @@
 
 #include "benchmarks/harness/bench_report.hpp"
 #include "benchmarks/harness/bench_run.hpp"
+#include "engine/mesh/prepare.hpp"
 #include "engine/vk/context.hpp"
 
 namespace {
@@ -225,7 +226,9 @@ int main(int argc, char** argv) {
     for (const Axis& a : sweeps)
       for (Style s : a.styles) exaggerated = exaggerated || s == Style::Exaggerated;
     Mesh mesh = std::move(*geometry);
-    if (auto r = prepareForFrames(mesh, exaggerated ? static_cast<int>(StyleParams{}.levels) : 0); !r) {
+    PrepareOptions po;
+    po.multiScaleLevels = exaggerated ? static_cast<int>(StyleParams{}.levels) : 0;
+    if (auto r = prepareMesh(mesh, po); !r) {
       std::cerr << "ar-bench: skipping mesh '" << spec.name << "': " << r.error().describe() << "\n";
       report.skipped.push_back({"mesh " + spec.name, r.error().describe()});
       ++failures;

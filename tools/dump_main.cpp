@@ -15,8 +15,6 @@
 #include <CLI/CLI.hpp>
 
 #include "engine/image/image_io.hpp"
-#include "engine/mesh/curvature.hpp"
-#include "engine/mesh/multiscale_normals.hpp"
 #include "engine/mesh/prepare.hpp"
 #include "engine/scene/default_scene.hpp"
 #include "engine/styles/textures.hpp"
@@ -259,14 +257,12 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   const bool exaggerated = std::find(cfg.styles.begin(), cfg.styles.end(), Style::Exaggerated) != cfg.styles.end();
   Mesh m;
+  PrepareOptions po;
+  po.multiScaleLevels = exaggerated ? static_cast<int>(s.levels) : 0;
   if (mesh.empty()) {
     m = defaultSceneGeometry();
-    if (auto r = computeCurvatures(m); !r) return fail("default scene: " + r.error().message);
-    if (exaggerated)
-      if (auto r = computeMultiScaleNormals(m, static_cast<int>(s.levels)); !r) return fail("default scene: " + r.error().message);
+    if (auto r = prepareMesh(m, po); !r) return fail("default scene: " + r.error().message);
   } else {
-    PrepareOptions po;
-    po.multiScaleLevels = exaggerated ? static_cast<int>(s.levels) : 0;
     auto pm = prepareMesh(mesh, po);
     if (!pm) return fail(mesh + ": " + pm.error().message);
     m = std::move(*pm);

@@ -14,7 +14,6 @@
 #include "benchmarks/opencv_peer/opencv_peer.hpp"
 #include "engine/mesh/curvature.hpp"
 #include "engine/mesh/mesh_io.hpp"
-#include "engine/mesh/multiscale_normals.hpp"
 #include "engine/mesh/prepare.hpp"
 #include "engine/mesh/subdivide.hpp"
 #include "engine/scene/camera.hpp"
@@ -129,12 +128,6 @@ Result<Mesh> buildGeometry(const MeshSpec& spec) {
   if (spec.subdivisions > 0) m = subdivideMidpoint(m, spec.subdivisions);
   m.name = spec.name;
   return m;
-}
-
-Result<void> prepareForFrames(Mesh& mesh, int multiScaleLevels) {
-  AR_TRY(computeCurvatures(mesh));
-  if (multiScaleLevels > 0) AR_TRY(computeMultiScaleNormals(mesh, multiScaleLevels));
-  return validateMesh(mesh);
 }
 
 Result<CurvatureResult> benchCurvature(const std::string& name, const Mesh& geometry, int repeats) {

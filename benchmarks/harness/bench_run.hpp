@@ -55,9 +55,6 @@ Result<MeshSpec> parseMeshSpec(const std::string& token, const std::string& data
 /// file is missing).
 Result<Mesh> buildGeometry(const MeshSpec& spec);
 
-/// computeCurvatures() (+ multi-scale normals when `multiScaleLevels` > 0) and validateMesh().
-Result<void> prepareForFrames(Mesh& mesh, int multiScaleLevels);
-
 /// Curvature precompute time of one mesh, at 1 and 2 threads.
 struct CurvatureResult {
   std::string mesh;

@@ -21,13 +21,17 @@ Error bad(const std::string& what, size_t v) {
 Result<Mesh> prepareMesh(const std::string& path, const PrepareOptions& options) {
   auto mesh = loadMesh(path, options.load);
   if (!mesh) return mesh.error();
+  AR_TRY(prepareMesh(*mesh, options));
+  return mesh;
+}
+
+Result<void> prepareMesh(Mesh& mesh, const PrepareOptions& options) {
   CurvatureOptions co;
   co.threads = options.threads;
   co.repair = options.load.repair;
-  AR_TRY(computeCurvatures(*mesh, co));
-  if (options.multiScaleLevels > 0) AR_TRY(computeMultiScaleNormals(*mesh, options.multiScaleLevels, options.threads));
-  AR_TRY(validateMesh(*mesh));
-  return mesh;
+  AR_TRY(computeCurvatures(mesh, co));
+  if (options.multiScaleLevels > 0) AR_TRY(computeMultiScaleNormals(mesh, options.multiScaleLevels, options.threads));
+  return validateMesh(mesh);
 }
 
 Result<void> validateMesh(const Mesh& mesh) {

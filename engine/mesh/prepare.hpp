@@ -22,6 +22,11 @@ struct PrepareOptions {
 /// validateMesh(). Errors are those of the steps, unchanged.
 Result<Mesh> prepareMesh(const std::string& path, const PrepareOptions& options = {});
 
+/// The same steps after loading, for a mesh built in memory (the default scene, a host's
+/// geometry): computeCurvatures() (+ computeMultiScaleNormals()), then validateMesh().
+/// `options.load` is not used.
+Result<void> prepareMesh(Mesh& mesh, const PrepareOptions& options = {});
+
 /// Checks the invariants the GPU stage relies on: at least one triangle, every index in
 /// range, every per-vertex array (normals, weldedIndex, k1, k2, d1, d2, each normal level)
 /// of the vertex count, every float finite (positions, normals, curvatures, directions,
