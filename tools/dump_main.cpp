@@ -677,6 +677,9 @@ int main(int argc, char** argv) {
 
   std::signal(SIGINT, onSignal);
   std::signal(SIGTERM, onSignal);
+  // A file-size limit (ulimit -f) must fail a write with EFBIG, reported like a full disk,
+  // not kill the process with SIGXFSZ.
+  std::signal(SIGXFSZ, SIG_IGN);
   const bool tty = isatty(fileno(stderr));
   std::vector<std::string> written;
 
@@ -695,7 +698,7 @@ int main(int argc, char** argv) {
     for (const auto& e : fs::directory_iterator(out, ec)) {
       const std::string n = e.path().filename().string();
       if (n.rfind("frame_", 0) != 0) continue;
-      if (n.find(".tmp-") != std::string::npos) {
+      if (n.find(".tmp-") != std::string::npos || (n.size() > 5 && n.compare(n.size() - 5, 5, ".part") == 0)) {
         fs::remove(e.path(), ec);
         ++stale;
       } else {
@@ -764,13 +767,36 @@ int main(int argc, char** argv) {
     if (!recordError.message.empty()) return fail(recordError);
     if (!rf) return fail(rf.error());
     gpuMs += rf->gpuMilliseconds;
-    const std::string exr = (fs::path(out) / frameName(f, ".exr")).string();
-    if (auto r = writeExrFrame(exr, exrFrameOf(*rf, cfg, *cam, f, anim ? &time : nullptr)); !r) return fail(r.error().message);
-    written.push_back(exr);
+    // A frame's files appear together: each is written (atomically) under a `.part` name,
+    // then all are renamed to their final names, the EXR last. A frame is complete when its
+    // EXR exists; --resume and the start-up scan remove `.part` files of an interrupted run.
+    std::vector<std::pair<std::string, std::string>> staged;  // (part, final)
+    auto discardStaged = [&] {
+      std::error_code ec;
+      for (const auto& [part, fin] : staged) fs::remove(part, ec);
+    };
     for (const auto& [style, img] : rf->styles) {
       const std::string png = (fs::path(out) / frameName(f, (std::string("_") + styleName(style) + ".png").c_str())).string();
-      if (auto r = writePng8(png, img, /*srgbEncode=*/true); !r) return fail(r.error().message);
-      written.push_back(png);
+      if (auto r = writePng8(png + ".part", img, /*srgbEncode=*/true); !r) {
+        discardStaged();
+        return fail(r.error().message);
+      }
+      staged.emplace_back(png + ".part", png);
+    }
+    const std::string exr = (fs::path(out) / frameName(f, ".exr")).string();
+    if (auto r = writeExrFrame(exr + ".part", exrFrameOf(*rf, cfg, *cam, f, anim ? &time : nullptr)); !r) {
+      discardStaged();
+      return fail(r.error().message);
+    }
+    staged.emplace_back(exr + ".part", exr);
+    for (const auto& [part, fin] : staged) {
+      std::error_code ec;
+      fs::rename(part, fin, ec);
+      if (ec) {
+        discardStaged();
+        return fail("cannot rename " + part + " to " + fin + ": " + ec.message());
+      }
+      written.push_back(fin);
     }
     if (!viewList.empty()) {
       auto v = writeViews(*rf, cfg, viewList, out, f);
