@@ -20,6 +20,14 @@ option(AR_BUILD_TOOLS "Build ar-dump and ar-curvature" ${PROJECT_IS_TOP_LEVEL})
 option(AR_BUILD_SHARED "Build the shared library (exports the C API only)" ON)
 option(AR_INSTALL "Install rules for the library, headers and package files" ON)
 option(AR_WERROR "Treat warnings in the project's own code as errors" OFF)
+# ASan + UBSan over everything built here (make test-sanitize, build-sanitize/): a report
+# aborts the process (-fno-sanitize-recover, halt_on_error in the test environment), so it
+# fails the test that triggered it. Leak suppressions: cmake/lsan.supp (Vulkan loader, Mesa).
+option(AR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+if(AR_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # Every dependency comes from a Debian 12 package (scripts/install-deps.sh).
 find_package(VulkanHeaders REQUIRED CONFIG)

@@ -2,6 +2,8 @@
 // gets one clear line on stderr, a non-zero exit and no output file.
 #include <gtest/gtest.h>
 
+#include "support/sanitizer_check.hpp"
+
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -44,6 +46,7 @@ ToolRun runDump(const std::string& args, const std::string& env = "") {
   r.out = slurp(outFile);
   r.err = slurp(errFile);
   fs::remove_all(base);
+  expectNoSanitizerReport(r.err, r.exitCode);
   return r;
 }
 

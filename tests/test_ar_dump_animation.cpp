@@ -4,6 +4,8 @@
 // ΔS = 0 exactly, and bad sequence options are refused before any file is written.
 #include <gtest/gtest.h>
 
+#include "support/sanitizer_check.hpp"
+
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -47,6 +49,7 @@ DumpRun dump(const std::string& args) {
   };
   DumpRun r{WIFEXITED(status) ? WEXITSTATUS(status) : 128, slurp(base + "/o"), slurp(base + "/e")};
   fs::remove_all(base);
+  expectNoSanitizerReport(r.err, r.exitCode);
   return r;
 }
 

@@ -5,6 +5,8 @@
 // the same bytes as an uninterrupted run.
 #include <gtest/gtest.h>
 
+#include "support/sanitizer_check.hpp"
+
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -43,6 +45,7 @@ ToolResult shell(const std::string& cmdline) {
   std::ifstream f(errFile);
   ToolResult r{WIFEXITED(status) ? WEXITSTATUS(status) : 128, std::string(std::istreambuf_iterator<char>(f), {})};
   fs::remove(errFile);
+  expectNoSanitizerReport(r.err, r.exitCode);
   return r;
 }
 

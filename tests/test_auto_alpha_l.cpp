@@ -2,6 +2,10 @@
 // λ_n = σ^(2γ)·λ over the covered pixels of the first frame, held for the whole sequence.
 #include <gtest/gtest.h>
 
+#include <fstream>
+
+#include "support/sanitizer_check.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -144,17 +148,13 @@ TEST_F(AutoAlphaLGpu, GpuLambdaGivesThePercentileOfTheReferenceLambda) {
 int runDump(const std::string& args, std::string* err = nullptr) {
   const std::string log = (fs::temp_directory_path() / ("ar-alphaL-" + std::to_string(::getpid()) + ".log")).string();
   const int status = std::system((AR_TOOLS_DIR "/ar-dump " + args + " >/dev/null 2>" + log + " </dev/null").c_str());
-  if (err) {
-    FILE* f = std::fopen(log.c_str(), "rb");
-    if (f) {
-      char buf[4096];
-      const size_t n = std::fread(buf, 1, sizeof(buf), f);
-      err->assign(buf, n);
-      std::fclose(f);
-    }
-  }
+  std::ifstream f(log);
+  const std::string text((std::istreambuf_iterator<char>(f)), {});
+  if (err) *err = text;
   fs::remove(log);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
+  expectNoSanitizerReport(text, code);
+  return code;
 }
 
 float floatAttr(const ExrFrame& f, const char* name) {

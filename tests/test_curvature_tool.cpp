@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include "support/sanitizer_check.hpp"
+
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
@@ -59,6 +61,7 @@ ToolRun runTool(const std::string& args, const fs::path& dir) {
   };
   r.out = slurp(out);
   r.err = slurp(err);
+  expectNoSanitizerReport(r.err, r.status);
   return r;
 }
 

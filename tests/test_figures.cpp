@@ -4,6 +4,8 @@
 // and white, exaggerated's contrast, the descriptor's colour over the body...).
 #include <gtest/gtest.h>
 
+#include "support/sanitizer_check.hpp"
+
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -47,6 +49,7 @@ PresetRun renderPreset(const std::string& name, const std::string& extra = "") {
   std::ifstream f(log);
   r.err.assign(std::istreambuf_iterator<char>(f), {});
   fs::remove(log);
+  expectNoSanitizerReport(r.err, r.exitCode);
   return r;
 }
 
@@ -308,6 +311,7 @@ TEST(FigurePresets, UnknownPresetIsOneClearErrorAndNoFile) {
   std::ifstream f(log);
   const std::string err((std::istreambuf_iterator<char>(f)), {});
   fs::remove(log);
+  expectNoSanitizerReport(err, WIFEXITED(status) ? WEXITSTATUS(status) : 128);
   EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : 128, 2);
   EXPECT_NE(err.find("/nonexistent"), std::string::npos) << err;
   EXPECT_FALSE(fs::exists(dir));
