@@ -72,7 +72,8 @@ Result<std::unique_ptr<CompiledGraph>> CompiledGraph::compile(const VulkanContex
   if (options.timestamps && ctx.timestampValidBits() > 0 && !cg->plan_.order.empty()) {
     VkQueryPoolCreateInfo qci{VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO};
     qci.queryType = VK_QUERY_TYPE_TIMESTAMP;
-    qci.queryCount = static_cast<uint32_t>(cg->plan_.order.size() * 2);
+    if (cg->options_.timestampRanges == 0) cg->options_.timestampRanges = 1;
+    qci.queryCount = static_cast<uint32_t>(cg->plan_.order.size() * 2) * cg->options_.timestampRanges;
     AR_VK(ctx.vk().vkCreateQueryPool(ctx.device(), &qci, ctx.allocationCallbacks(), &cg->queryPool_));
   }
 
@@ -121,22 +122,26 @@ void CompiledGraph::emitBarriers(VkCommandBuffer cmd, const std::vector<PlannedB
   ctx_->vk().vkCmdPipelineBarrier2(cmd, &dep);
 }
 
-void CompiledGraph::record(VkCommandBuffer cmd) {
-  if (queryPool_) ctx_->vk().vkCmdResetQueryPool(cmd, queryPool_, 0, static_cast<uint32_t>(plan_.order.size() * 2));
-  for (uint32_t slot = 0; slot < plan_.order.size(); ++slot) recordSlot(cmd, slot, queryPool_ != VK_NULL_HANDLE);
+void CompiledGraph::record(VkCommandBuffer cmd, uint64_t frame) {
+  const uint32_t perRange = static_cast<uint32_t>(plan_.order.size() * 2);
+  const uint32_t range = queryPool_ ? static_cast<uint32_t>(frame % options_.timestampRanges) : 0;
+  if (queryPool_) ctx_->vk().vkCmdResetQueryPool(cmd, queryPool_, range * perRange, perRange);
+  for (uint32_t slot = 0; slot < plan_.order.size(); ++slot)
+    recordSlot(cmd, slot, queryPool_ != VK_NULL_HANDLE, range * perRange);
   emitBarriers(cmd, plan_.finalBarriers);
   recorded_ = true;
+  lastRange_ = range;
 }
 
 void CompiledGraph::recordSlots(VkCommandBuffer cmd, uint32_t first, uint32_t last, bool finalBarriers) {
   last = std::min<uint32_t>(last, static_cast<uint32_t>(plan_.order.size()));
-  for (uint32_t slot = first; slot < last; ++slot) recordSlot(cmd, slot, false);
+  for (uint32_t slot = first; slot < last; ++slot) recordSlot(cmd, slot, false, 0);
   if (finalBarriers) emitBarriers(cmd, plan_.finalBarriers);
 }
 
 const std::string& CompiledGraph::slotName(uint32_t slot) const { return graph_.passes()[plan_.order[slot]].name; }
 
-void CompiledGraph::recordSlot(VkCommandBuffer cmd, uint32_t slot, bool timestamps) {
+void CompiledGraph::recordSlot(VkCommandBuffer cmd, uint32_t slot, bool timestamps, uint32_t queryBase) {
   const auto& vk = ctx_->vk();
   const bool labels = options_.debugLabels && ctx_->debugUtils();
   PassRecordContext rc(*this, cmd);
@@ -148,7 +153,7 @@ void CompiledGraph::recordSlot(VkCommandBuffer cmd, uint32_t slot, bool timestam
   }
   if (options_.poisonImages) poisonFirstUses(cmd, slot);
   else emitBarriers(cmd, plan_.barriers[slot]);
-  if (timestamps) vk.vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, queryPool_, slot * 2);
+  if (timestamps) vk.vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, queryPool_, queryBase + slot * 2);
   if (pass.type == PassType::Raster) {
     std::vector<VkRenderingAttachmentInfo> colors;
     VkExtent2D ext{graph_.width(), graph_.height()};
@@ -189,7 +194,7 @@ void CompiledGraph::recordSlot(VkCommandBuffer cmd, uint32_t slot, bool timestam
   } else if (pass.record) {
     pass.record(rc);
   }
-  if (timestamps) vk.vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, queryPool_, slot * 2 + 1);
+  if (timestamps) vk.vkCmdWriteTimestamp2(cmd, VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, queryPool_, queryBase + slot * 2 + 1);
   if (labels) ctx_->cmdEndDebugLabel()(cmd);
 }
 
@@ -227,13 +232,8 @@ void CompiledGraph::poisonFirstUses(VkCommandBuffer cmd, uint32_t slot) const {
   emitBarriers(cmd, rest);
 }
 
-Result<std::vector<PassTiming>> CompiledGraph::timings() const {
+std::vector<PassTiming> CompiledGraph::timingsOf(const std::vector<uint64_t>& ticks) const {
   std::vector<PassTiming> out;
-  if (!queryPool_ || !recorded_) return out;
-  const uint32_t n = static_cast<uint32_t>(plan_.order.size() * 2);
-  std::vector<uint64_t> ticks(n);
-  AR_VK(ctx_->vk().vkGetQueryPoolResults(ctx_->device(), queryPool_, 0, n, n * sizeof(uint64_t), ticks.data(),
-                                         sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
   const double period = ctx_->properties().limits.timestampPeriod;
   const uint32_t bits = ctx_->timestampValidBits();
   const uint64_t mask = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
@@ -242,6 +242,32 @@ Result<std::vector<PassTiming>> CompiledGraph::timings() const {
     out.push_back({graph_.passes()[plan_.order[slot]].name, static_cast<double>(dt) * period * 1e-6});
   }
   return out;
+}
+
+Result<std::vector<PassTiming>> CompiledGraph::timings() const {
+  if (!queryPool_ || !recorded_) return std::vector<PassTiming>{};
+  const uint32_t n = static_cast<uint32_t>(plan_.order.size() * 2);
+  std::vector<uint64_t> ticks(n);
+  AR_VK(ctx_->vk().vkGetQueryPoolResults(ctx_->device(), queryPool_, lastRange_ * n, n, n * sizeof(uint64_t), ticks.data(),
+                                         sizeof(uint64_t), VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+  return timingsOf(ticks);
+}
+
+Result<std::optional<std::vector<PassTiming>>> CompiledGraph::timingsOfRange(uint32_t range) const {
+  if (!queryPool_ || range >= options_.timestampRanges) return std::optional<std::vector<PassTiming>>{};
+  const uint32_t n = static_cast<uint32_t>(plan_.order.size() * 2);
+  // Each query: its value, then its availability (non-zero once written).
+  std::vector<uint64_t> raw(2 * static_cast<size_t>(n));
+  const VkResult r = ctx_->vk().vkGetQueryPoolResults(ctx_->device(), queryPool_, range * n, n, raw.size() * sizeof(uint64_t),
+                                                      raw.data(), 2 * sizeof(uint64_t),
+                                                      VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WITH_AVAILABILITY_BIT);
+  if (r != VK_SUCCESS && r != VK_NOT_READY) AR_VK(r);
+  std::vector<uint64_t> ticks(n);
+  for (uint32_t q = 0; q < n; ++q) {
+    if (raw[2 * q + 1] == 0) return std::optional<std::vector<PassTiming>>{};
+    ticks[q] = raw[2 * q];
+  }
+  return std::optional<std::vector<PassTiming>>{timingsOf(ticks)};
 }
 
 } // namespace ar

@@ -6,6 +6,7 @@
 /// submits or waits, so a host engine records the module into its own frame.
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,10 @@ private:
 struct CompileOptions {
   PlanOptions plan{};
   bool timestamps = true;   ///< per-pass GPU timestamps (when the queue family supports them)
+  /// Number of timestamp ranges (one per frame in flight): record(cmd, frame) resets and
+  /// writes range frame % timestampRanges inside `cmd`, so recordings in flight at once
+  /// never share queries. 1 for a renderer that waits for each frame.
+  uint32_t timestampRanges = 1;
   bool debugLabels = true;  ///< per-pass VK_EXT_debug_utils labels (when available)
   /// Debugging and tests: fill every graph-created colour image with NaN just before its
   /// first use in each recording, so that a pixel no pass writes shows up as NaN (and stale
@@ -75,8 +80,12 @@ public:
   CompiledGraph(const CompiledGraph&) = delete;
   CompiledGraph& operator=(const CompiledGraph&) = delete;
 
-  /// Records every live pass with its barriers into `cmd` (which must be recording).
-  void record(VkCommandBuffer cmd);
+  /// Records every live pass with its barriers into `cmd` (which must be recording), with
+  /// its timestamps in range 0.
+  void record(VkCommandBuffer cmd) { record(cmd, 0); }
+  /// As record(cmd), with the timestamps (reset, then written, both inside `cmd`) in range
+  /// frame % CompileOptions::timestampRanges.
+  void record(VkCommandBuffer cmd, uint64_t frame);
 
   /// Records only the execution slots [first, last) with their barriers (and, with
   /// `finalBarriers`, the graph's closing barriers), without timestamps. Recording every slot
@@ -101,14 +110,23 @@ public:
   VkDeviceSize persistentBytes() const;
   const DescriptorAllocator& descriptorAllocator() const { return *descriptors_; }
 
-  /// Timings of the last recording, once the GPU has finished it. Empty when disabled.
+  /// Timings of the last recording, once the GPU has finished it (waits for the queries).
+  /// Empty when disabled.
   Result<std::vector<PassTiming>> timings() const;
+  /// Timings held in timestamp range `range` (< timestampRanges()), read without waiting:
+  /// nullopt when a query of the range is not available (never written, reset by a recording
+  /// the GPU has not finished). The caller knows which recording last wrote the range.
+  Result<std::optional<std::vector<PassTiming>>> timingsOfRange(uint32_t range) const;
+  /// Whether passes write timestamps (enabled and supported by the queue family).
+  bool hasTimestamps() const { return queryPool_ != VK_NULL_HANDLE; }
+  uint32_t timestampRanges() const { return queryPool_ ? options_.timestampRanges : 0; }
 
 private:
   CompiledGraph(const VulkanContext& ctx, RenderGraph graph) : ctx_(&ctx), graph_(std::move(graph)) {}
   void emitBarriers(VkCommandBuffer cmd, const std::vector<PlannedBarrier>& barriers) const;
   void poisonFirstUses(VkCommandBuffer cmd, uint32_t slot) const;
-  void recordSlot(VkCommandBuffer cmd, uint32_t slot, bool timestamps);
+  void recordSlot(VkCommandBuffer cmd, uint32_t slot, bool timestamps, uint32_t queryBase);
+  std::vector<PassTiming> timingsOf(const std::vector<uint64_t>& ticks) const;
 
   const VulkanContext* ctx_;
   RenderGraph graph_;
@@ -119,6 +137,7 @@ private:
   VkQueryPool queryPool_ = VK_NULL_HANDLE;
   std::shared_ptr<DescriptorAllocator> descriptors_;
   bool recorded_ = false;
+  uint32_t lastRange_ = 0;  // timestamp range of the last record()
   friend class PassResources;
 };
 

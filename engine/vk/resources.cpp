@@ -144,6 +144,12 @@ VkMemoryRequirements DeviceImage::memoryRequirements() const {
 
 Result<void> DeviceImage::bind(VkDeviceMemory memory, VkDeviceSize offset) {
   AR_VK(ctx_->vk().vkBindImageMemory(ctx_->device(), image_, memory, offset));
+  // An image used only by copies (e.g. a graph output written with vkCmdCopyImage) cannot
+  // have a view: VkImageViewCreateInfo needs a usage that views serve.
+  constexpr VkImageUsageFlags kViewUsage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_STORAGE_BIT |
+                                           VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT |
+                                           VK_IMAGE_USAGE_INPUT_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSIENT_ATTACHMENT_BIT;
+  if (!(info_.usage & kViewUsage)) return {};
   auto view = createImageView(*ctx_, image_, info_.format);
   if (!view) return view.error();
   view_ = *view;
