@@ -196,23 +196,28 @@ Result<Image> builtinXToon(const std::string& name) {
                    "unknown built-in X-Toon texture '" + name + "' (known: " + joinNames(builtinXToonNames()) + ")");
 }
 
-Result<Image> loadArm(const std::string& fileOrName) {
-  auto img = loadTexture(fileOrName, builtinArmNames(), &builtinArm, "ARM");
-  if (!img || img->channels < 3) return img;
+Image collapseGrayArm(Image img) {
+  if (img.channels < 3 || !img.valid()) return img;
   // A gray picture saved as RGB(A) is a gray ARM (cel shows it as ink on paper): drop the
   // repeated channels so that it behaves exactly like the one-channel file.
-  const uint32_t c = img->channels;
-  const size_t n = static_cast<size_t>(img->width) * img->height;
+  const uint32_t c = img.channels;
+  const size_t n = static_cast<size_t>(img.width) * img.height;
   for (size_t i = 0; i < n; ++i) {
-    const float* p = &img->pixels[i * c];
+    const float* p = &img.pixels[i * c];
     if (p[0] != p[1] || p[0] != p[2]) return img;
   }
-  Image gray = Image::filled(img->width, img->height, c - 2);
+  Image gray = Image::filled(img.width, img.height, c - 2);
   for (size_t i = 0; i < n; ++i) {
-    gray.pixels[i * (c - 2)] = img->pixels[i * c];
-    if (c == 4) gray.pixels[i * 2 + 1] = img->pixels[i * c + 3];
+    gray.pixels[i * (c - 2)] = img.pixels[i * c];
+    if (c == 4) gray.pixels[i * 2 + 1] = img.pixels[i * c + 3];
   }
   return gray;
+}
+
+Result<Image> loadArm(const std::string& fileOrName) {
+  auto img = loadTexture(fileOrName, builtinArmNames(), &builtinArm, "ARM");
+  if (!img) return img;
+  return collapseGrayArm(std::move(*img));
 }
 
 Result<Image> loadXToon(const std::string& fileOrName) {

@@ -56,9 +56,14 @@ std::vector<std::string> builtinXToonNames();
 Result<Image> builtinXToon(const std::string& name);
 
 /// A built-in ARM name, or else a PNG/EXR file path. Checks the shape (≥ 2×2, 1–4 channels),
-/// refuses non-finite samples (ParseError), clamps the rest to [0, 1].
+/// refuses non-finite samples (ParseError), clamps the rest to [0, 1], then collapseGrayArm.
 /// Errors: FileNotFound naming both possibilities when it is neither; those of loadImage.
 Result<Image> loadArm(const std::string& fileOrName);
+
+/// What loadArm does to every image it loads: an RGB(A) image whose three colour channels are
+/// equal in every texel is a gray ARM, returned as gray (gray + alpha for RGBA), so that it
+/// behaves exactly like the one-channel file (cel shows it as ink). Other images unchanged.
+Image collapseGrayArm(Image image);
 
 /// As loadArm, for X-Toon textures.
 Result<Image> loadXToon(const std::string& fileOrName);
