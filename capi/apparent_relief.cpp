@@ -774,6 +774,77 @@ ArResult arGetDeformerOutputs(ArDeformer d, ArDeformerOutputs* o) {
   });
 }
 
+ArResult arSetViewArmData(ArView v, const ArTextureData* arm) {
+  AR_CHECK_VIEW(v);
+  return guarded(v->context, [&]() -> ArResult {
+    if (!arm) return fail(v->context, AR_ERROR_INVALID_ARGUMENT, "arSetViewArmData: arm is NULL");
+    if (!sizeOk(arm)) return fail(v->context, AR_ERROR_STRUCT_SIZE, "ArTextureData::structSize is too small");
+    if (arm->width < 2 || arm->width > 8192 || arm->height < 2 || arm->height > 8192)
+      return fail(v->context, AR_ERROR_INVALID_ARGUMENT, "arSetViewArmData: size " + std::to_string(arm->width) + "x" +
+                                                             std::to_string(arm->height) + " is outside [2, 8192] per side");
+    if (arm->channels < 1 || arm->channels > 4)
+      return fail(v->context, AR_ERROR_INVALID_ARGUMENT,
+                  "arSetViewArmData: channels = " + std::to_string(arm->channels) + " is outside 1..4");
+    if (!arm->pixels) return fail(v->context, AR_ERROR_INVALID_ARGUMENT, "arSetViewArmData: pixels is NULL");
+    ar::Image img;
+    img.width = arm->width;
+    img.height = arm->height;
+    img.channels = arm->channels;
+    img.pixels.resize(img.sampleCount());
+    for (size_t i = 0; i < img.pixels.size(); ++i) {
+      const float x = arm->pixels[i];
+      if (!std::isfinite(x)) {
+        const size_t texel = i / arm->channels;
+        return fail(v->context, AR_ERROR_INVALID_ARGUMENT,
+                    "arSetViewArmData: texel (" + std::to_string(texel % arm->width) + ", " +
+                        std::to_string(texel / arm->width) + ") channel " + std::to_string(i % arm->channels) +
+                        " is not finite");
+      }
+      img.pixels[i] = std::clamp(x, 0.0f, 1.0f);
+    }
+    if (auto r = v->view->setArmData(img); !r) return fail(v->context, r.error());
+    return AR_SUCCESS;
+  });
+}
+
+ArResult arGetViewPassTimings(ArView v, uint64_t frameIndex, ArPassTiming* timings, uint32_t* count) {
+  AR_CHECK_VIEW(v);
+  return guarded(v->context, [&]() -> ArResult {
+    if (!count) return fail(v->context, AR_ERROR_INVALID_ARGUMENT, "arGetViewPassTimings: count is NULL");
+    if (*count > 0 && !timings)
+      return fail(v->context, AR_ERROR_INVALID_ARGUMENT, "arGetViewPassTimings: *count > 0 with timings NULL");
+    using Missing = ar::PluginView::TimingsMissing;
+    Missing missing = Missing::None;
+    const std::vector<ar::PassTiming> t = v->view->passTimings(frameIndex, missing);
+    switch (missing) {
+      case Missing::None: break;
+      case Missing::NoTimestamps:
+        return fail(v->context, AR_ERROR_INVALID_STATE, "arGetViewPassTimings: the device's queue family has no timestamps");
+      case Missing::NotRecorded:
+        return fail(v->context, AR_ERROR_INVALID_STATE,
+                    "arGetViewPassTimings: frame " + std::to_string(frameIndex) +
+                        " is not among the view's last maxFramesInFlight recordings (since its last resize)");
+      case Missing::NotAvailable:
+        return fail(v->context, AR_ERROR_INVALID_STATE,
+                    "arGetViewPassTimings: the GPU has not finished frame " + std::to_string(frameIndex) +
+                        " (its timestamps are not available)");
+    }
+    const uint32_t n = static_cast<uint32_t>(t.size());
+    if (!timings) {
+      *count = n;
+      return AR_SUCCESS;
+    }
+    const uint32_t written = std::min(*count, n);
+    const ar::CompiledGraph* g = v->view->graph();
+    for (uint32_t i = 0; i < written; ++i) {
+      timings[i].name = g->slotName(i).c_str();  // owned by the graph: valid until a resize
+      timings[i].milliseconds = t[i].milliseconds;
+    }
+    *count = written;
+    return AR_SUCCESS;
+  });
+}
+
 ArResult arGetViewMemory(ArView v, ArMemoryInfo* info) {
   AR_CHECK_VIEW(v);
   return guarded(v->context, [&]() -> ArResult {

@@ -212,6 +212,12 @@ Result<void> StyleStage::setArm(const Image& arm) {
   return {};
 }
 
+Result<void> StyleStage::setArm(const Image& arm, const std::string& name) {
+  AR_TRY(setArm(arm));
+  params_.arm = name;
+  return {};
+}
+
 Result<void> StyleStage::setXToon(const Image& xtoon) {
   if (!resources_->xtoon)
     return makeError(ErrorCode::InvalidArgument, "setXToon: the cartoon style is not enabled in this stage");

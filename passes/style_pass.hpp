@@ -101,6 +101,9 @@ public:
 
   /// Uses `arm` (checked with checkStyleTexture) as the ARM from now on, in every pass.
   Result<void> setArm(const Image& arm);
+  /// As setArm, and `name` becomes params().arm, as if a file of that name had been loaded:
+  /// a later setParams keeps this texture while its `arm` is `name`, and loads any other.
+  Result<void> setArm(const Image& arm, const std::string& name);
   /// Uses `xtoon` as the X-Toon texture (InvalidArgument when cartoon is not enabled).
   Result<void> setXToon(const Image& xtoon);
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <string>
 
+#include "engine/styles/textures.hpp"
 #include "engine/vk/pipeline.hpp"
 #include "engine/vk/resources.hpp"
 #include "passes/descriptor_chain.hpp"
@@ -12,7 +13,8 @@
 namespace ar {
 namespace {
 
-constexpr VkImageUsageFlags kImportUsage = VK_IMAGE_USAGE_STORAGE_BIT;
+// TRANSFER_SRC: the curvature output copies the imported curvature image.
+constexpr VkImageUsageFlags kImportUsage = VK_IMAGE_USAGE_STORAGE_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
 // The graph leaves every output ready for either copy command.
 const ExternalState kOutputReady{VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT | VK_PIPELINE_STAGE_2_BLIT_BIT,
                                  VK_ACCESS_2_TRANSFER_READ_BIT};
@@ -88,6 +90,7 @@ const char* viewOutputName(ViewOutput o) {
     case ViewOutput::SmoothedCurvature: return "smoothedCurvature";
     case ViewOutput::Sigma: return "sigma";
     case ViewOutput::Relief: return "relief";
+    case ViewOutput::Curvature: return "curvature";
     case ViewOutput::Count: break;
   }
   return "unknown";
@@ -228,6 +231,24 @@ Result<void> PluginView::build() {
   if (!di) return di.error();
   auto si = im.styles->addTo(g, di->S, gb);
   if (!si) return si.error();
+  // The raw G-buffer curvatures as the descriptor reads them (raster or imported), copied
+  // into an output image of their own (the G-buffer image itself stays transient).
+  ImageHandle curvatureOut;
+  if (config_.outputs >> static_cast<uint32_t>(ViewOutput::Curvature) & 1u) {
+    curvatureOut = g.createImage("output.curvature", {kGBufferCurvatureFormat, 0, 0});
+    const ImageHandle src = gb.curvature;
+    g.addPass("Curvature output", PassType::Transfer)
+        .read(src, Access::TransferRead)
+        .write(curvatureOut, Access::TransferWrite)
+        .onRecord([src, curvatureOut](PassRecordContext& rc) {
+          const VkExtent2D e = rc.extent(src);
+          VkImageCopy region{};
+          region.srcSubresource = region.dstSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
+          region.extent = {e.width, e.height, 1};
+          rc.vk().vkCmdCopyImage(rc.cmd(), rc.image(src), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, rc.image(curvatureOut),
+                                 VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+        });
+  }
 
   for (uint32_t o = 0; o < static_cast<uint32_t>(ViewOutput::Count); ++o) {
     if (!(config_.outputs >> o & 1u)) continue;
@@ -239,6 +260,7 @@ Result<void> PluginView::build() {
     else if (out == ViewOutput::Lambda) handle = di->lambda;
     else if (out == ViewOutput::SmoothedCurvature) handle = di->smoothedCurvature;
     else if (out == ViewOutput::Sigma) handle = di->sigma;
+    else if (out == ViewOutput::Curvature) handle = curvatureOut;
     else handle = si->relief;
     if (!handle.valid())
       return makeError(ErrorCode::InvalidArgument, std::string("output '") + viewOutputName(out) +
@@ -247,10 +269,14 @@ Result<void> PluginView::build() {
     outputHandles_[o] = handle;
   }
   CompileOptions co;
-  co.timestamps = false;  // a query pool shared by frames in flight would race; hosts time with their own
+  // One timestamp range per frame in flight, reset and written inside each recording, so
+  // that recordings the GPU runs at once never share queries.
+  co.timestamps = true;
+  co.timestampRanges = config_.framesInFlight;
   auto cg = CompiledGraph::compile(*ctx_, std::move(g), co);
   if (!cg) return cg.error();
   graph_ = std::move(*cg);
+  timedFrames_.assign(config_.framesInFlight, std::nullopt);
   return {};
 }
 
@@ -277,6 +303,36 @@ Result<void> PluginView::setParams(const DescriptorParams* descriptor, const Sty
     config_.style = *style;
   }
   return {};
+}
+
+Result<void> PluginView::setArmData(const Image& arm) {
+  if (!arm.valid() || arm.width < 2 || arm.height < 2 || arm.channels < 1 || arm.channels > 4)
+    return makeError(ErrorCode::InvalidArgument, "ARM data: " + std::to_string(arm.width) + "x" + std::to_string(arm.height) +
+                                                     "x" + std::to_string(arm.channels) +
+                                                     " is not an image of at least 2x2 texels with 1-4 channels");
+  // As a file holding these texels would load (a gray RGB(A) picture becomes a gray ARM).
+  AR_TRY(impl_->styles->setArm(collapseGrayArm(arm), kMemoryArmName));
+  config_.style.arm = kMemoryArmName;
+  return {};
+}
+
+std::vector<PassTiming> PluginView::passTimings(uint64_t frameIndex, TimingsMissing& missing) const {
+  missing = TimingsMissing::None;
+  if (!graph_ || !graph_->hasTimestamps()) {
+    missing = TimingsMissing::NoTimestamps;
+    return {};
+  }
+  const auto& last = timedFrames_[frameIndex % timedFrames_.size()];
+  if (!last || *last != frameIndex) {
+    missing = TimingsMissing::NotRecorded;
+    return {};
+  }
+  auto t = graph_->timingsOfRange(static_cast<uint32_t>(frameIndex % timedFrames_.size()));
+  if (!t || !*t) {
+    missing = TimingsMissing::NotAvailable;
+    return {};
+  }
+  return std::move(**t);
 }
 
 Result<void> PluginView::checkHostImage(const HostImage& img, const char* what, bool input) const {
@@ -368,7 +424,8 @@ Result<void> PluginView::record(VkCommandBuffer cmd, uint64_t frameIndex, const 
     im.importFresh = false;
   }
 
-  graph_->record(cmd);
+  graph_->record(cmd, frameIndex);
+  if (!timedFrames_.empty()) timedFrames_[frameIndex % timedFrames_.size()] = frameIndex;
 
   if (outputs.empty()) return {};
   const ExternalState dst{VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT | VK_PIPELINE_STAGE_2_BLIT_BIT,

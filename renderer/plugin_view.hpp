@@ -16,10 +16,13 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "engine/descriptor/params.hpp"
+#include "engine/image/image.hpp"
 #include "engine/graph/compiled_graph.hpp"
 #include "engine/mesh/mesh.hpp"
 #include "engine/scene/camera.hpp"
@@ -38,6 +41,7 @@ struct PluginMesh {
 enum class ViewOutput : uint32_t {
   Cel = 0, Cartoon, Minimal, Exaggerated, Descriptor,  // the styles, in Style order
   S, L, Lambda, SmoothedCurvature, Sigma, Relief,
+  Curvature,  ///< the G-buffer's curvature image as the descriptor reads it: (k1, k2, depth, m)
   Count
 };
 
@@ -89,6 +93,19 @@ public:
   void setCamera(const Camera& camera);
   /// Record-time parameters (null = unchanged); see DescriptorChain/StyleStage::setParams.
   Result<void> setParams(const DescriptorParams* descriptor, const StyleParams* style);
+  /// Uses `arm` (1–4 channels, ≥ 2×2, finite values in [0, 1]) as the ARM, exactly like a
+  /// file holding these texels named in StyleParams::arm; the style's `arm` then reads
+  /// kMemoryArmName. Same rule as a new ARM name: the GPU must have finished every recording
+  /// of the view. InvalidArgument (view unchanged) for an unusable image.
+  Result<void> setArmData(const Image& arm);
+
+  /// Why passTimings has nothing for a frame.
+  enum class TimingsMissing { None, NoTimestamps, NotRecorded, NotAvailable };
+  /// Per-pass GPU times of the recording `frameIndex`, read without waiting: empty with
+  /// `missing` set when the device writes no timestamps, when that frame is not the last one
+  /// recorded into its timestamp range (frameIndex % framesInFlight) since the graph was
+  /// built, or when its queries are not available yet. Names: graph()->slotName(i).
+  std::vector<PassTiming> passTimings(uint64_t frameIndex, TimingsMissing& missing) const;
 
   /// Checks every host image, then records uploads, the import of the host G-buffer (when
   /// configured), the graph and the copies into the outputs. Nothing is recorded on error.
@@ -113,7 +130,12 @@ private:
   std::unique_ptr<CompiledGraph> graph_;
   std::array<ImageHandle, static_cast<size_t>(ViewOutput::Count)> outputHandles_{};
   bool cameraSet_ = false;
+  // Per timestamp range (frame % framesInFlight): the frame last recorded into it.
+  std::vector<std::optional<uint64_t>> timedFrames_;
 };
+
+/// What StyleParams::arm reads after PluginView::setArmData.
+inline constexpr const char* kMemoryArmName = "<memory>";
 
 /// Name of an output ("cel", "S", "lambda", ...), for messages.
 const char* viewOutputName(ViewOutput output);

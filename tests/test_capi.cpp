@@ -11,11 +11,14 @@
 #include <gtest/gtest.h>
 
 #include <malloc.h>
+#include <unistd.h>
 
 #include <array>
 #include <atomic>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <random>
@@ -28,8 +31,10 @@
 
 #include "apparent_relief/apparent_relief.h"
 #include "engine/anim/frame_curvature.hpp"
+#include "engine/image/image_io.hpp"
 #include "engine/mesh/prepare.hpp"
 #include "engine/vk/resources.hpp"
+#include "engine/styles/textures.hpp"
 #include "engine/vk/transfer.hpp"
 #include "renderer/frame_renderer.hpp"
 #include "tests/support/gpu_fixture.hpp"
@@ -1204,6 +1209,411 @@ TEST_F(CApiTest, DeformerRecomputesCurvaturesOfTheHostsPositions) {
   arDestroyContext(c);  // destroys the deformer with it
   EXPECT_EQ(arGetDeformerOutputs(d, &outs), AR_ERROR_INVALID_HANDLE);
   EXPECT_EQ(gModuleQueueCalls.load(), 0) << "the module submitted or waited";
+  expectErrors();
+}
+
+} // namespace ar::test
+
+// --- What the interactive viewer (ar-view) needs: ARM from memory, the raw curvature output,
+// per-pass GPU timings -------------------------------------------------------------------------
+namespace ar::test {
+namespace {
+
+class CApiViewerTest : public CApiTest {
+protected:
+  // Renders one cel frame of `v` (module raster) and reads it back (RGBA32F).
+  std::vector<float> cel(ArView v, uint32_t W, uint32_t H, uint64_t frame) {
+    DeviceImage img = hostImage(VK_FORMAT_R32G32B32A32_SFLOAT, W, H,
+                                VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+    const ArOutputImage out{AR_OUTPUT_CEL, outputImage(img, VK_FORMAT_R32G32B32A32_SFLOAT, W, H)};
+    ArRecordInfo ri = AR_RECORD_INFO_INIT;
+    ri.frameIndex = frame;
+    ri.outputs = &out;
+    ri.outputCount = 1;
+    EXPECT_EQ(recordAndSubmit(v, ri), AR_SUCCESS) << arGetLastError(nullptr);
+    return readFloat(img, VK_FORMAT_R32G32B32A32_SFLOAT, W, H);
+  }
+  // An output image filled with NaN, in `state`, so that a pixel the module does not write
+  // shows up.
+  DeviceImage poisoned(VkFormat f, uint32_t w, uint32_t h, uint32_t channels, const ExternalState& state) {
+    DeviceImage img = hostImage(f, w, h, VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+    const std::vector<float> nan(static_cast<size_t>(w) * h * channels, std::numeric_limits<float>::quiet_NaN());
+    EXPECT_TRUE(uploadImage(ctx(), img.handle(), f, w, h, nan.data(), nan.size() * 4, state).ok());
+    return img;
+  }
+};
+
+} // namespace
+
+// The ARM given from memory gives the cel image of the same texels saved as a 16-bit PNG and
+// named in ArStyleParams::arm. Texels that are exact 16-bit codes load back as the same floats,
+// so those frames are equal bit for bit; arbitrary floats are within the PNG's quantization
+// (0.5/65535 per texel), and cel is a convex (bilinear) combination of texels (per channel, the
+// gray ink r or 1 − r alike), so the frames differ by at most that.
+TEST_F(CApiViewerTest, ArmFromMemoryRendersLikeTheSameTexelsAsA16BitPng) {
+  const uint32_t W = 64, H = 48;
+  ArContext c = makeContext();
+  ArMesh mesh = makeMesh(c, sphere());
+  ArViewCreateInfo vi = AR_VIEW_CREATE_INFO_INIT;
+  vi.width = W;
+  vi.height = H;
+  vi.mesh = mesh;
+  vi.styles = AR_STYLE_CEL_BIT;
+  ArView v = nullptr;
+  ASSERT_EQ(arCreateView(c, &vi, &v), AR_SUCCESS) << arGetLastError(c);
+  const ArCamera cam = toArCamera(testCamera());
+  ASSERT_EQ(arSetViewCamera(v, &cam), AR_SUCCESS);
+
+  const std::string dir = (std::filesystem::temp_directory_path() / ("ar-capi-arm-" + std::to_string(::getpid()))).string();
+  std::filesystem::create_directories(dir);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> uni(0.0f, 1.0f);
+  uint64_t frame = 0;
+  for (int kind = 0; kind < 3; ++kind) {
+    // Gray, colour, and a gray picture given as RGB (the file loads as gray: so must memory).
+    const uint32_t channels = kind == 0 ? 1u : 3u;
+    SCOPED_TRACE(kind);
+    const uint32_t AW = 48, AH = 40;  // not the built-ins' 256x256: the texture changes size
+    Image arm = Image::filled(AW, AH, channels);
+    for (float& x : arm.pixels) x = uni(rng);
+    if (kind == 2)
+      for (size_t i = 0; i < arm.pixels.size(); i += 3) arm.pixels[i + 1] = arm.pixels[i + 2] = arm.pixels[i];
+    const std::string path = dir + "/arm" + std::to_string(kind) + ".png";
+    AR_ASSERT_OK(writePng16(path, arm, false));
+    auto q = loadArm(path);  // the quantized texels, as the file gives them
+    AR_ASSERT_OK(q);
+    ASSERT_EQ(q->channels, kind == 1 ? 3u : 1u);
+    if (kind == 2) {  // memory gets the RGB texels, quantized, as the host holds them
+      std::vector<float> rgb(3 * q->pixels.size());
+      for (size_t i = 0; i < q->pixels.size(); ++i) rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = q->pixels[i];
+      q->pixels = std::move(rgb);
+      q->channels = 3;
+    }
+
+    ArStyleParams sp;
+    arDefaultStyleParams(&sp);
+    sp.arm = path.c_str();
+    ASSERT_EQ(arSetViewParams(v, nullptr, &sp), AR_SUCCESS) << arGetLastError(c);
+    const std::vector<float> fromFile = cel(v, W, H, frame++);
+
+    ArTextureData td = AR_TEXTURE_DATA_INIT;
+    td.width = AW;
+    td.height = AH;
+    td.channels = channels;
+    td.pixels = q->pixels.data();
+    ASSERT_EQ(arSetViewArmData(v, &td), AR_SUCCESS) << arGetLastError(c);
+    const std::vector<float> fromQuantized = cel(v, W, H, frame++);
+    ASSERT_EQ(fromQuantized.size(), fromFile.size());
+    size_t inked = 0;
+    for (size_t i = 0; i < fromFile.size(); ++i) {
+      ASSERT_EQ(std::memcmp(&fromQuantized[i], &fromFile[i], 4), 0) << "cel at " << i / 4 << " channel " << i % 4;
+      inked += i % 4 == 0 && fromFile[i] != fromFile[0];
+    }
+    EXPECT_GT(inked, 100u) << "the ARM shows on the sphere";
+
+    td.pixels = arm.pixels.data();  // the unquantized floats
+    ASSERT_EQ(arSetViewArmData(v, &td), AR_SUCCESS) << arGetLastError(c);
+    const std::vector<float> fromFloats = cel(v, W, H, frame++);
+    double maxDiff = 0.0;
+    for (size_t i = 0; i < fromFile.size(); ++i) maxDiff = std::max(maxDiff, std::abs(double(fromFloats[i]) - fromFile[i]));
+    EXPECT_LE(maxDiff, 0.5 / 65535.0 + 1e-6);
+
+    // The style's arm now names the memory texels: keeping that name keeps them while other
+    // fields change; a file name loads the file again.
+    sp.arm = AR_ARM_FROM_MEMORY;
+    ASSERT_EQ(arSetViewParams(v, nullptr, &sp), AR_SUCCESS) << arGetLastError(c);
+    const std::vector<float> kept = cel(v, W, H, frame++);
+    ASSERT_EQ(std::memcmp(kept.data(), fromFloats.data(), kept.size() * 4), 0);
+    ASSERT_EQ(arSetViewArmData(v, &td), AR_SUCCESS);
+    sp.arm = path.c_str();
+    ASSERT_EQ(arSetViewParams(v, nullptr, &sp), AR_SUCCESS) << arGetLastError(c);
+    const std::vector<float> reloaded = cel(v, W, H, frame++);
+    ASSERT_EQ(std::memcmp(reloaded.data(), fromFile.data(), reloaded.size() * 4), 0);
+  }
+
+  // Bad data: refused, the view unchanged (it still renders the file's ARM).
+  const std::vector<float> before = cel(v, W, H, frame++);
+  std::vector<float> px(16 * 16 * 4, 0.5f);
+  auto refused = [&](ArTextureData td, const char* what) {
+    EXPECT_EQ(arSetViewArmData(v, &td), AR_ERROR_INVALID_ARGUMENT) << what;
+  };
+  EXPECT_EQ(arSetViewArmData(v, nullptr), AR_ERROR_INVALID_ARGUMENT);
+  ArTextureData good = AR_TEXTURE_DATA_INIT;
+  good.width = good.height = 16;
+  good.channels = 1;
+  good.pixels = px.data();
+  ArTextureData bad = good;
+  bad.width = 0;
+  refused(bad, "zero width");
+  bad = good;
+  bad.height = 0;
+  refused(bad, "zero height");
+  bad = good;
+  bad.width = 1;
+  refused(bad, "one texel wide");
+  bad = good;
+  bad.width = 9000;
+  refused(bad, "9000 wide");  // checked before the pixels are read
+  bad = good;
+  bad.channels = 0;
+  refused(bad, "0 channels");
+  bad = good;
+  bad.channels = 5;
+  refused(bad, "5 channels");
+  bad = good;
+  bad.pixels = nullptr;
+  refused(bad, "no pixels");
+  px[37] = std::numeric_limits<float>::quiet_NaN();
+  refused(good, "a NaN texel");
+  px[37] = std::numeric_limits<float>::infinity();
+  refused(good, "an infinite texel");
+  bad = good;
+  bad.structSize = 4;
+  EXPECT_EQ(arSetViewArmData(v, &bad), AR_ERROR_STRUCT_SIZE);
+  EXPECT_EQ(arSetViewArmData(nullptr, &good), AR_ERROR_INVALID_HANDLE);
+  const std::vector<float> after = cel(v, W, H, frame++);
+  ASSERT_EQ(std::memcmp(after.data(), before.data(), after.size() * 4), 0) << "a refused ARM changed the view";
+  // Out-of-range finite values are clamped, as a file's are.
+  px[37] = 7.0f;
+  px[38] = -3.0f;
+  EXPECT_EQ(arSetViewArmData(v, &good), AR_SUCCESS) << arGetLastError(c);
+  std::filesystem::remove_all(dir);
+  arDestroyContext(c);
+  expectErrors();
+}
+
+// AR_OUTPUT_CURVATURE is the G-buffer's (k1, k2, depth, m): for the module's raster of a
+// sphere of radius R, k1 = k2 ≈ 1/R on covered pixels (within the mesh's vertex values:
+// perspective-correct interpolation is a convex combination), depth = the ray's hit of the
+// sphere, background exactly 0; for a host G-buffer, exactly the host's values on covered
+// pixels and 0 on the background (the import's zeroing).
+TEST_F(CApiViewerTest, CurvatureOutputIsTheGBuffersCurvatureImage) {
+  const uint32_t W = 64, H = 48;
+  const double R = 2.0;
+  ArContext c = makeContext();
+  Mesh m = icosphere(R, 4);
+  ArMesh mesh = makeMesh(c, m);
+  std::vector<float> k1k2(2 * m.positions.size());
+  ASSERT_EQ(arGetMeshCurvatures(mesh, k1k2.data(), static_cast<uint32_t>(m.positions.size())), AR_SUCCESS);
+  const auto [kMin, kMax] = std::minmax_element(k1k2.begin(), k1k2.end());
+  ASSERT_NEAR(*kMin, 1.0 / R, 0.05 / R);
+  ASSERT_NEAR(*kMax, 1.0 / R, 0.05 / R);
+
+  Camera camera;
+  {
+    OrbitParams o;
+    o.azimuthDeg = 20.0f;
+    o.elevationDeg = 15.0f;
+    auto cam = orbitCamera(glm::vec3(0.0f), static_cast<float>(R), float(W) / float(H), o);
+    AR_ASSERT_OK(cam);
+    camera = *cam;
+  }
+  const ExternalState ready{VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT};
+  auto outputOf = [&](const DeviceImage& img) {
+    ArImage a = outputImage(img, VK_FORMAT_R32G32B32A32_SFLOAT, W, H);
+    a.currentLayout = ready.layout;  // the poisoned content is there to be overwritten
+    a.currentStages = ready.stages;
+    a.currentAccess = ready.access;
+    return a;
+  };
+
+  // The module's raster.
+  ArViewCreateInfo vi = AR_VIEW_CREATE_INFO_INIT;
+  vi.width = W;
+  vi.height = H;
+  vi.mesh = mesh;
+  vi.outputs = 1u << AR_OUTPUT_CURVATURE;
+  ArView v = nullptr;
+  ASSERT_EQ(arCreateView(c, &vi, &v), AR_SUCCESS) << arGetLastError(c);
+  const ArCamera cam = toArCamera(camera);
+  ASSERT_EQ(arSetViewCamera(v, &cam), AR_SUCCESS);
+  DeviceImage K = poisoned(VK_FORMAT_R32G32B32A32_SFLOAT, W, H, 4, ready);
+  ArOutputImage out{AR_OUTPUT_CURVATURE, outputOf(K)};
+  ArRecordInfo ri = AR_RECORD_INFO_INIT;
+  ri.outputs = &out;
+  ri.outputCount = 1;
+  ASSERT_EQ(recordAndSubmit(v, ri), AR_SUCCESS) << arGetLastError(c);
+  const std::vector<float> k = readFloat(K, VK_FORMAT_R32G32B32A32_SFLOAT, W, H);
+  ASSERT_EQ(k.size(), size_t(4) * W * H);
+
+  // CPU rays through the pixel centres (Vulkan NDC, y down as arPerspective's projection).
+  const glm::dmat4 inv = glm::inverse(glm::dmat4(camera.projection) * glm::dmat4(camera.view));
+  const glm::dmat4 view = glm::dmat4(camera.view);
+  size_t covered = 0, inside = 0;
+  for (uint32_t y = 0; y < H; ++y)
+    for (uint32_t x = 0; x < W; ++x) {
+      const float* p = &k[(size_t(y) * W + x) * 4];
+      for (int ch = 0; ch < 4; ++ch) ASSERT_TRUE(std::isfinite(p[ch])) << "pixel (" << x << ", " << y << ") not written";
+      const glm::dvec2 ndc((x + 0.5) / W * 2.0 - 1.0, (y + 0.5) / H * 2.0 - 1.0);
+      glm::dvec4 a = inv * glm::dvec4(ndc, 0.0, 1.0), b = inv * glm::dvec4(ndc, 1.0, 1.0);
+      const glm::dvec3 o = glm::dvec3(a) / a.w, d = glm::normalize(glm::dvec3(b) / b.w - o);
+      const double bq = glm::dot(o, d), disc = bq * bq - (glm::dot(o, o) - R * R);
+      // Miss distance of the ray from the sphere's centre, relative to R.
+      const double miss = std::sqrt(std::max(0.0, glm::dot(o, o) - bq * bq)) / R;
+      const bool m1 = p[3] == 1.0f;
+      covered += m1;
+      ASSERT_TRUE(p[3] == 0.0f || m1) << "m is 0 or 1";
+      if (!m1) {
+        ASSERT_EQ(p[0], 0.0f);
+        ASSERT_EQ(p[1], 0.0f);
+        ASSERT_EQ(p[2], 0.0f);
+        ASSERT_GT(miss, 0.95) << "pixel (" << x << ", " << y << ") well inside the sphere is background";
+        continue;
+      }
+      ASSERT_LT(miss, 1.0 + 1e-4) << "pixel (" << x << ", " << y << ") outside the sphere is covered";
+      ASSERT_GE(p[0], p[1]) << "k1 >= k2";
+      // Right at the silhouette the raster may show a back face (grazing depths): its
+      // curvatures are the flipped ones (SPEC section 0), (k1, k2) -> (-k2, -k1).
+      const bool back = p[0] < 0.0f && miss > 0.97;
+      const float lo = back ? -p[0] : p[1], hi = back ? -p[1] : p[0];
+      ASSERT_GE(lo, *kMin - 1e-5) << "at (" << x << ", " << y << "), miss " << miss << ", k1 " << p[0];
+      ASSERT_LE(hi, *kMax + 1e-5) << "at (" << x << ", " << y << "), miss " << miss;
+      if (miss < 0.9) {  // away from the silhouette the polyhedron's depth is the sphere's
+        ++inside;
+        const glm::dvec3 hit = o + (-bq - std::sqrt(disc)) * d;
+        const double depth = -(view * glm::dvec4(hit, 1.0)).z;
+        ASSERT_NEAR(p[2], depth, 0.01 * R) << "depth at (" << x << ", " << y << ")";
+      }
+    }
+  EXPECT_GT(inside, size_t(W) * H / 8);
+  EXPECT_GT(covered, inside);
+
+  // A host G-buffer: random covered pixels with arbitrary curvatures, garbage on the background.
+  const size_t n = size_t(W) * H;
+  std::vector<float> normal(4 * n), curvature(4 * n);
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> uni(-3.0f, 3.0f);
+  for (size_t i = 0; i < n; ++i) {
+    const bool cov = (i * 7919) % 5 != 0;
+    const float k1 = uni(rng), k2 = uni(rng);
+    normal[4 * i + 0] = cov ? 0.0f : 9.0f;
+    normal[4 * i + 1] = 0.0f;
+    normal[4 * i + 2] = 1.0f;
+    normal[4 * i + 3] = cov ? 1.0f : 0.0f;
+    curvature[4 * i + 0] = std::max(k1, k2);
+    curvature[4 * i + 1] = std::min(k1, k2);
+    curvature[4 * i + 2] = cov ? 1.0f + std::abs(uni(rng)) : 77.0f;
+    curvature[4 * i + 3] = normal[4 * i + 3];
+  }
+  const ExternalState sampled{VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT,
+                              VK_ACCESS_2_SHADER_SAMPLED_READ_BIT};
+  const VkImageUsageFlags usage = VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+  DeviceImage hn = hostImage(VK_FORMAT_R32G32B32A32_SFLOAT, W, H, usage);
+  DeviceImage hk = hostImage(VK_FORMAT_R32G32B32A32_SFLOAT, W, H, usage);
+  AR_ASSERT_OK(uploadImage(ctx(), hn.handle(), VK_FORMAT_R32G32B32A32_SFLOAT, W, H, normal.data(), normal.size() * 4, sampled));
+  AR_ASSERT_OK(uploadImage(ctx(), hk.handle(), VK_FORMAT_R32G32B32A32_SFLOAT, W, H, curvature.data(), curvature.size() * 4, sampled));
+  auto gbImage = [&](const DeviceImage& img) {
+    ArImage a{};
+    a.image = img.handle();
+    a.view = img.view();
+    a.format = VK_FORMAT_R32G32B32A32_SFLOAT;
+    a.usage = usage;
+    a.width = W;
+    a.height = H;
+    a.currentLayout = a.finalLayout = sampled.layout;
+    a.currentStages = a.finalStages = sampled.stages;
+    a.currentAccess = a.finalAccess = sampled.access;
+    return a;
+  };
+  ArDescriptorParams dp;
+  arDefaultDescriptorParams(&dp);
+  dp.alpha = 1.0f;
+  vi.gbufferSource = AR_GBUFFER_HOST;
+  vi.mesh = nullptr;
+  vi.descriptor = &dp;
+  vi.maxFramesInFlight = 2;
+  ArView hv = nullptr;
+  ASSERT_EQ(arCreateView(c, &vi, &hv), AR_SUCCESS) << arGetLastError(c);
+  const ArGBuffer gb{gbImage(hn), gbImage(hk)};
+  for (uint64_t frame = 0; frame < 2; ++frame) {  // both import descriptor sets
+    DeviceImage HK = poisoned(VK_FORMAT_R32G32B32A32_SFLOAT, W, H, 4, ready);
+    out = {AR_OUTPUT_CURVATURE, outputOf(HK)};
+    ri.frameIndex = frame;
+    ri.gbuffer = &gb;
+    ASSERT_EQ(recordAndSubmit(hv, ri), AR_SUCCESS) << arGetLastError(c);
+    const std::vector<float> hkOut = readFloat(HK, VK_FORMAT_R32G32B32A32_SFLOAT, W, H);
+    for (size_t i = 0; i < n; ++i) {
+      const bool cov = normal[4 * i + 3] == 1.0f;
+      for (int ch = 0; ch < 4; ++ch) {
+        const float want = cov ? curvature[4 * i + ch] : 0.0f;
+        ASSERT_EQ(std::memcmp(&hkOut[4 * i + ch], &want, 4), 0) << "pixel " << i << " channel " << ch;
+      }
+    }
+  }
+  arDestroyContext(c);
+}
+
+// Per-pass GPU timings of a recording the host waited for; none for a frame never recorded
+// or one whose timestamp range a later recording took over; none after a resize.
+TEST_F(CApiViewerTest, PassTimingsOfCompletedRecordings) {
+  const uint32_t W = 48, H = 40;
+  ArContext c = makeContext();
+  ArMesh mesh = makeMesh(c, sphere());
+  ArViewCreateInfo vi = AR_VIEW_CREATE_INFO_INIT;
+  vi.width = W;
+  vi.height = H;
+  vi.mesh = mesh;
+  vi.styles = AR_STYLE_CEL_BIT;
+  vi.outputs = 1u << AR_OUTPUT_CURVATURE;
+  vi.maxFramesInFlight = 2;
+  ArView v = nullptr;
+  ASSERT_EQ(arCreateView(c, &vi, &v), AR_SUCCESS) << arGetLastError(c);
+  uint32_t count = 0;
+  EXPECT_EQ(arGetViewPassTimings(v, 0, nullptr, &count), AR_ERROR_INVALID_STATE) << "nothing recorded yet";
+  EXPECT_EQ(arGetViewPassTimings(v, 0, nullptr, nullptr), AR_ERROR_INVALID_ARGUMENT);
+  count = 3;
+  EXPECT_EQ(arGetViewPassTimings(v, 0, nullptr, &count), AR_ERROR_INVALID_ARGUMENT) << "capacity without an array";
+  EXPECT_EQ(arGetViewPassTimings(nullptr, 0, nullptr, &count), AR_ERROR_INVALID_HANDLE);
+
+  const bool timestamps = ctx().timestampValidBits() > 0;
+  ArMemoryInfo mem{};
+  mem.structSize = sizeof mem;
+  ASSERT_EQ(arGetViewMemory(v, &mem), AR_SUCCESS);
+  auto checkFrame = [&](uint64_t frame) {
+    SCOPED_TRACE(frame);
+    uint32_t n = 0;
+    ASSERT_EQ(arGetViewPassTimings(v, frame, nullptr, &n), AR_SUCCESS) << arGetLastError(c);
+    ASSERT_EQ(n, mem.passes);
+    std::vector<ArPassTiming> t(n + 2, ArPassTiming{nullptr, -1.0});
+    uint32_t cap = n + 2;
+    ASSERT_EQ(arGetViewPassTimings(v, frame, t.data(), &cap), AR_SUCCESS) << arGetLastError(c);
+    ASSERT_EQ(cap, n);
+    std::set<std::string> names;
+    for (uint32_t i = 0; i < n; ++i) {
+      ASSERT_NE(t[i].name, nullptr);
+      ASSERT_GT(std::strlen(t[i].name), 0u);
+      names.insert(t[i].name);
+      EXPECT_TRUE(std::isfinite(t[i].milliseconds));
+      EXPECT_GE(t[i].milliseconds, 0.0) << t[i].name;
+    }
+    EXPECT_EQ(t[n].name, nullptr) << "nothing written past the passes";
+    EXPECT_EQ(names.count("Curvature output"), 1u);
+    uint32_t two = 2;
+    ASSERT_EQ(arGetViewPassTimings(v, frame, t.data(), &two), AR_SUCCESS);
+    EXPECT_EQ(two, 2u) << "a smaller capacity gets the first passes";
+  };
+  for (uint64_t frame = 0; frame < 3; ++frame) {
+    ASSERT_EQ(recordAndSubmit(v, [&] {
+                ArRecordInfo ri = AR_RECORD_INFO_INIT;
+                ri.frameIndex = frame;
+                return ri;
+              }()),
+              AR_SUCCESS)
+        << arGetLastError(c);
+    if (!timestamps) {
+      EXPECT_EQ(arGetViewPassTimings(v, frame, nullptr, &count), AR_ERROR_INVALID_STATE);
+      continue;
+    }
+    checkFrame(frame);
+    if (frame >= 1) checkFrame(frame - 1);  // still one of the last maxFramesInFlight
+  }
+  count = 0;
+  EXPECT_EQ(arGetViewPassTimings(v, 0, nullptr, &count), AR_ERROR_INVALID_STATE) << "frame 2 took frame 0's slot";
+  EXPECT_EQ(arGetViewPassTimings(v, 4, nullptr, &count), AR_ERROR_INVALID_STATE) << "never recorded";
+  EXPECT_EQ(arGetViewPassTimings(v, 1000, nullptr, &count), AR_ERROR_INVALID_STATE) << "never recorded";
+  ASSERT_EQ(arResizeView(v, W + 8, H), AR_SUCCESS);
+  EXPECT_EQ(arGetViewPassTimings(v, 2, nullptr, &count), AR_ERROR_INVALID_STATE) << "a resize drops the results";
+  arDestroyContext(c);
   expectErrors();
 }
 

@@ -292,7 +292,10 @@ typedef enum ArOutput {
   AR_OUTPUT_SMOOTHED_CURVATURE = 8,  /**< (k̂1*, k̂2*) in R, G */
   AR_OUTPUT_SIGMA = 9,        /**< σ(p), in R */
   AR_OUTPUT_RELIEF = 10,      /**< relief r, in R */
-  AR_OUTPUT_COUNT = 11
+  AR_OUTPUT_CURVATURE = 11,   /**< the G-buffer's curvature image as the descriptor reads it: raw k1, k2 in R, G,
+                                   linear depth in B, coverage m in A (RGBA32F; background 0). Rasterized or
+                                   imported from the host's G-buffer (after the import's background zeroing) */
+  AR_OUTPUT_COUNT = 12
 } ArOutput;
 
 /** Where the G-buffer comes from. */
@@ -341,6 +344,29 @@ AR_API void arPerspective(float fovY, float aspect, float zNear, float zFar, flo
  *  sigmaMin/Max with LOD, levels. A new arm/xtoon name loads that texture and stages its
  *  upload: the GPU must have finished every recording of the view first. */
 AR_API ArResult arSetViewParams(ArView view, const ArDescriptorParams* descriptor, const ArStyleParams* style);
+
+/** An image in host memory, e.g. an ARM being painted. */
+typedef struct ArTextureData {
+  uint32_t structSize;      /**< sizeof(ArTextureData) */
+  uint32_t width, height;   /**< [2, 8192] each */
+  uint32_t channels;        /**< 1..4 */
+  const float* pixels;      /**< row-major, top row first, `channels` floats per texel; finite (else AR_ERROR_INVALID_ARGUMENT), clamped to [0,1] */
+} ArTextureData;
+#define AR_TEXTURE_DATA_INIT {sizeof(ArTextureData), 0, 0, 0, 0}
+
+/** The name ArStyleParams::arm takes after arSetViewArmData. Pass it as `arm` to
+ *  arSetViewParams to keep the texels from memory while changing other style fields; any
+ *  other name loads that ARM instead. */
+#define AR_ARM_FROM_MEMORY "<memory>"
+
+/** Replaces the view's ARM with these pixels (copied), exactly as if a PNG holding them had
+ *  been named in ArStyleParams::arm; same rule: the GPU must have finished every recording of
+ *  the view. The style params' `arm` read back afterwards (if there is a getter) names it
+ *  "<memory>" (AR_ARM_FROM_MEMORY). Refused with AR_ERROR_INVALID_ARGUMENT, the view
+ *  unchanged: NULL, a size outside [2, 8192], channels outside 1..4, pixels NULL or holding a
+ *  non-finite value. Orientation: SPEC section 9 (column = k1 from −1 left to +1 right, row =
+ *  k2 from +1 top to −1 bottom); relief r = the first channel. */
+AR_API ArResult arSetViewArmData(ArView view, const ArTextureData* arm);
 
 /** A host image the module reads or writes during one arRecordView. `current*` is the state
  *  the image is in when the recorded commands start (what last touched it, and how);
@@ -404,6 +430,21 @@ typedef struct ArMemoryInfo {
   uint32_t passes;                      /**< live passes of the compiled graph */
 } ArMemoryInfo;
 AR_API ArResult arGetViewMemory(ArView view, ArMemoryInfo* info);
+
+/** GPU time of one pass of the view's frame graph, in execution order. */
+typedef struct ArPassTiming {
+  const char* name;          /**< the pass's name (valid until the view is destroyed or resized) */
+  double milliseconds;       /**< GPU time between the pass's timestamps */
+} ArPassTiming;
+/** Per-pass GPU times of the recording with `frameIndex`, whose GPU work the host knows has
+ *  completed (it waited on its fence) and which is one of the last maxFramesInFlight
+ *  recordings. `*count` in: capacity of `timings` (may be 0 with timings NULL to query the
+ *  count); out: passes written / available (with timings NULL: available; else written, at
+ *  most the capacity). AR_ERROR_INVALID_STATE when that recording's results are not (or no
+ *  longer) available, or the device has no timestamps. Each recording resets and writes its
+ *  own query range (slot frameIndex % maxFramesInFlight) inside the recorded command buffer;
+ *  results are read without waiting. A resize drops every earlier recording's results. */
+AR_API ArResult arGetViewPassTimings(ArView view, uint64_t frameIndex, ArPassTiming* timings, uint32_t* count);
 
 /* ---------------------------------------------------------------------------------------
  * Deformers: curvature recomputed on the GPU every frame for meshes the host deforms
