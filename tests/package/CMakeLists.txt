@@ -2,7 +2,8 @@
 # hosts of examples/ built against it (run_package_test.sh).
 if(TARGET apparent_relief_shared)
   add_test(NAME PackageTest.SharedLibraryExportsOnlyTheCApi
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.sh $<TARGET_FILE:apparent_relief_shared>)
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_exports.sh $<TARGET_FILE:apparent_relief_shared>
+            ${AR_SOURCE_DIR}/include/apparent_relief/apparent_relief.h)
   set_tests_properties(PackageTest.SharedLibraryExportsOnlyTheCApi PROPERTIES LABELS package TIMEOUT 60)
 endif()
 
