@@ -6,11 +6,18 @@ include(GoogleTest)
 file(GLOB AR_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+# The ARM canvas tests need the viewer core library (tools/CMakeLists.txt, AR_BUILD_TOOLS).
+if(NOT TARGET ar_viewer_core)
+  list(FILTER AR_TEST_SOURCES EXCLUDE REGEX "/test_arm_canvas\\.cpp$")
+endif()
 include(${AR_SOURCE_DIR}/cmake/EmbedShaders.cmake)
 ar_embed_shaders(test_shader_sources test_shader_include ${CMAKE_CURRENT_SOURCE_DIR}/glsl kTestShaders)
 add_executable(ar_tests ${AR_TEST_SOURCES} ${test_shader_sources})
 add_dependencies(ar_tests kTestShaders_spirv)
 target_include_directories(ar_tests PRIVATE ${test_shader_include})
+if(TARGET ar_viewer_core)
+  target_link_libraries(ar_tests PRIVATE ar_viewer_core)
+endif()
 target_link_libraries(ar_tests PRIVATE apparent_relief GTest::gtest OpenMeshCore OpenMeshTools OpenEXR::OpenEXR PNG::PNG TinyGLTF::TinyGLTF)
 target_compile_options(ar_tests PRIVATE ${AR_WARNINGS})
 target_compile_definitions(ar_tests PRIVATE
