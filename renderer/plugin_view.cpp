@@ -318,7 +318,11 @@ Result<void> PluginView::setArmData(const Image& arm) {
 
 std::vector<PassTiming> PluginView::passTimings(uint64_t frameIndex, TimingsMissing& missing) const {
   missing = TimingsMissing::None;
-  if (!graph_ || !graph_->hasTimestamps()) {
+  if (!graph_) {  // a failed resize: nothing recorded since
+    missing = TimingsMissing::NotRecorded;
+    return {};
+  }
+  if (!graph_->hasTimestamps()) {
     missing = TimingsMissing::NoTimestamps;
     return {};
   }

@@ -16,8 +16,10 @@
  *   arCreateView(ctx, &viewInfo, &view);                     one per output resolution / camera
  *   per frame:
  *     arSetViewCamera(view, &camera);  arSetViewParams(view, &params);   (optional)
+ *     arSetViewArmData(view, &texels);                      (optional: an ARM from memory)
  *     arRecordView(view, cmd, &recordInfo);                 into the host's command buffer
  *     (the host submits cmd)
+ *     arGetViewPassTimings(view, frame, timings, &n);       (optional, once that frame's fence signalled)
  *   arResizeView(view, w, h);                                after the host waited for the GPU
  *   arDestroyView / arDestroyMesh / arDestroyContext         after the host waited for the GPU
  *
