@@ -6,12 +6,19 @@ include(GoogleTest)
 file(GLOB AR_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+# The viewer's animated G-buffer (tools/CMakeLists.txt) is tested here when the tools are built.
+if(NOT TARGET ar_viewer_anim)
+  list(FILTER AR_TEST_SOURCES EXCLUDE REGEX "test_viewer_anim_gbuffer\\.cpp$")
+endif()
 include(${AR_SOURCE_DIR}/cmake/EmbedShaders.cmake)
 ar_embed_shaders(test_shader_sources test_shader_include ${CMAKE_CURRENT_SOURCE_DIR}/glsl kTestShaders)
 add_executable(ar_tests ${AR_TEST_SOURCES} ${test_shader_sources})
 add_dependencies(ar_tests kTestShaders_spirv)
 target_include_directories(ar_tests PRIVATE ${test_shader_include})
 target_link_libraries(ar_tests PRIVATE apparent_relief GTest::gtest OpenMeshCore OpenMeshTools OpenEXR::OpenEXR PNG::PNG TinyGLTF::TinyGLTF)
+if(TARGET ar_viewer_anim)
+  target_link_libraries(ar_tests PRIVATE ar_viewer_anim)
+endif()
 target_compile_options(ar_tests PRIVATE ${AR_WARNINGS})
 target_compile_definitions(ar_tests PRIVATE
   AR_SHARED_DATA_DIR="${AR_SOURCE_DIR}/../shared/data"
