@@ -72,8 +72,8 @@ protected:
   }
   void TearDown() override {
     if (ctx_) ctx().vk().vkDeviceWaitIdle(ctx().device());
+    arDestroyView(view_);  // it refers to anim_->mesh()
     anim_.reset();
-    arDestroyView(view_);
     arDestroyContext(context_);
     for (const auto& e : errors_.errors) ADD_FAILURE() << "module error: " << e;
     GpuTest::TearDown();
@@ -541,6 +541,8 @@ TEST_F(ViewerAnimGBufferTest, RefusesBadArguments) {
   auto zero = arview::AnimatedGBuffer::create(context_, refs, animPath(), 0);
   ASSERT_FALSE(zero.ok());
   EXPECT_EQ(zero.error().code, ErrorCode::InvalidArgument);
+  // Without the host's vkGetInstanceProcAddr the module's own loader entry is used.
+  refs.getInstanceProcAddr = nullptr;
   auto a = arview::AnimatedGBuffer::create(context_, refs, animPath(), 2);
   ASSERT_TRUE(a.ok()) << a.error().describe();
   const glm::mat4 id(1.0f);

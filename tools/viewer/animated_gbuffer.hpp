@@ -72,11 +72,13 @@ public:
   /// Loads the glTF (ar::loadAnimatedGltf), creates the rest-pose ArMesh (the split vertices
   /// at animation 0's first key, the deformation's vertex order), its ArDeformer, one
   /// host-visible position buffer per frame in flight and the raster pipeline. Submits
-  /// nothing: the mesh's upload goes with the caller's next arRecordUploads / arRecordView.
+  /// nothing: the mesh's upload goes with the caller's next arRecordUploads, or else with the
+  /// first record() (arRecordDeformer records pending uploads first).
   /// resize() must be called before the first record().
   static ar::Result<std::unique_ptr<AnimatedGBuffer>> create(ArContext context, const DeviceRefs& device,
                                                              const std::string& gltfPath, uint32_t framesInFlight);
-  /// The GPU must be idle (no recording of this object still running).
+  /// The GPU must be idle (no recording of this object still running), and views that
+  /// refer to mesh() destroyed first (arDestroyMesh's rule).
   ~AnimatedGBuffer();
   AnimatedGBuffer(const AnimatedGBuffer&) = delete;
   AnimatedGBuffer& operator=(const AnimatedGBuffer&) = delete;
@@ -121,9 +123,8 @@ public:
   VkImageView normalView() const;
   VkImageView curvatureView() const;
 
-  struct Impl;
-
 private:
+  struct Impl;
   explicit AnimatedGBuffer(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
