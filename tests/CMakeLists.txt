@@ -18,6 +18,7 @@ target_include_directories(ar_tests PRIVATE ${test_shader_include})
 target_link_libraries(ar_tests PRIVATE apparent_relief GTest::gtest OpenMeshCore OpenMeshTools OpenEXR::OpenEXR PNG::PNG TinyGLTF::TinyGLTF)
 if(TARGET ar_viewer_anim)
   target_link_libraries(ar_tests PRIVATE ar_viewer_anim)
+  add_test(NAME ViewerAnim.LinksBesideTheLoader COMMAND ar_viewer_anim_link_check)
 endif()
 target_compile_options(ar_tests PRIVATE ${AR_WARNINGS})
 target_compile_definitions(ar_tests PRIVATE

@@ -37,7 +37,9 @@ target_include_directories(ar_viewer_anim PUBLIC ${AR_SOURCE_DIR} ${AR_SOURCE_DI
 target_compile_definitions(ar_viewer_anim PUBLIC GLM_FORCE_RADIANS GLM_FORCE_DEPTH_ZERO_TO_ONE)
 target_link_libraries(ar_viewer_anim PUBLIC Vulkan::Vulkan glm::glm PRIVATE apparent_relief)
 target_compile_options(ar_viewer_anim PRIVATE ${AR_WARNINGS})
-# The header compiles in a unit that uses the loader's prototypes, as the viewer's do.
-add_library(ar_viewer_anim_header_check OBJECT viewer/header_check.cpp)
-target_link_libraries(ar_viewer_anim_header_check PRIVATE ar_viewer_anim)
-target_compile_options(ar_viewer_anim_header_check PRIVATE ${AR_WARNINGS})
+# The header compiles in a unit that uses the loader's prototypes, as the viewer's do, and the
+# library links beside libvulkan (no symbol of the two collides). Built, never installed; run
+# by tests/CMakeLists.txt (ViewerAnim.LinksBesideTheLoader).
+add_executable(ar_viewer_anim_link_check viewer/link_check.cpp)
+target_link_libraries(ar_viewer_anim_link_check PRIVATE ar_viewer_anim)
+target_compile_options(ar_viewer_anim_link_check PRIVATE ${AR_WARNINGS})
