@@ -95,8 +95,9 @@ public:
   uint32_t height() const;
 
   /// (Re)creates the normal and curvature images (R32G32B32A32_SFLOAT, SAMPLED |
-  /// COLOR_ATTACHMENT | TRANSFER_SRC | TRANSFER_DST) and the D32 depth. The GPU must have finished every recording that
-  /// used the previous images. Their first use starts from UNDEFINED.
+  /// COLOR_ATTACHMENT | TRANSFER_SRC | TRANSFER_DST) and the D32 depth. The GPU must have
+  /// finished every recording that used the previous images. Their first use starts from
+  /// UNDEFINED.
   ar::Result<void> resize(uint32_t width, uint32_t height);
 
   /// Evaluates the pose at time t of `animation` (-1: the nodes' own TRS) on the CPU, writes
