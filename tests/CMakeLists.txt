@@ -10,6 +10,10 @@ file(GLOB AR_TEST_SOURCES CONFIGURE_DEPENDS
 if(NOT TARGET ar_viewer_core)
   list(FILTER AR_TEST_SOURCES EXCLUDE REGEX "/test_arm_canvas\\.cpp$")
 endif()
+# The viewer's animated G-buffer (tools/CMakeLists.txt) is tested here when the tools are built.
+if(NOT TARGET ar_viewer_anim)
+  list(FILTER AR_TEST_SOURCES EXCLUDE REGEX "test_viewer_anim_gbuffer\\.cpp$")
+endif()
 include(${AR_SOURCE_DIR}/cmake/EmbedShaders.cmake)
 ar_embed_shaders(test_shader_sources test_shader_include ${CMAKE_CURRENT_SOURCE_DIR}/glsl kTestShaders)
 add_executable(ar_tests ${AR_TEST_SOURCES} ${test_shader_sources})
@@ -19,11 +23,20 @@ if(TARGET ar_viewer_core)
   target_link_libraries(ar_tests PRIVATE ar_viewer_core)
 endif()
 target_link_libraries(ar_tests PRIVATE apparent_relief GTest::gtest OpenMeshCore OpenMeshTools OpenEXR::OpenEXR PNG::PNG TinyGLTF::TinyGLTF)
+if(TARGET ar_viewer_anim)
+  target_link_libraries(ar_tests PRIVATE ar_viewer_anim)
+  add_test(NAME ViewerAnim.LinksBesideTheLoader COMMAND ar_viewer_anim_link_check)
+endif()
 target_compile_options(ar_tests PRIVATE ${AR_WARNINGS})
 target_compile_definitions(ar_tests PRIVATE
   AR_SHARED_DATA_DIR="${AR_SOURCE_DIR}/../shared/data"
   AR_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
   AR_TOOLS_DIR="${PROJECT_BINARY_DIR}/tools")
+# ar-view (tests/test_viewer.cpp, under xvfb-run): built only with GLFW and Dear ImGui.
+if(TARGET ar-view)
+  target_compile_definitions(ar_tests PRIVATE AR_VIEWER="$<TARGET_FILE:ar-view>")
+  add_dependencies(ar_tests ar-view)
+endif()
 foreach(tool ar-curvature ar-dump)
   if(TARGET ${tool})
     add_dependencies(ar_tests ${tool})
