@@ -10,6 +10,7 @@ PACKAGES=(
   libglm-dev libtinygltf-dev nlohmann-json3-dev libopenmesh-dev libopenexr-dev
   libpng-dev libstb-dev libcli11-dev
   libgtest-dev libbenchmark-dev
+  libglfw3-dev libimgui-dev xvfb xauth
 )
 if [ "${AR_WITH_OPENCV:-1}" = "1" ]; then PACKAGES+=(libopencv-dev); fi
 

@@ -1617,4 +1617,53 @@ TEST_F(CApiViewerTest, PassTimingsOfCompletedRecordings) {
   expectErrors();
 }
 
+// A host that switches styles destroys a view and creates another for the same mesh (ar-view
+// does this on every style key): the second view renders like a fresh one.
+TEST_F(CApiTest, ViewsOfAnotherStyleAfterTheFirstRenderLikeFreshOnes) {
+  ArContext c = makeContext();
+  ASSERT_NE(c, nullptr);
+  const Mesh m = sphere();
+  ArMesh mesh = makeMesh(c, m, 6);
+  const uint32_t w = 72, h = 56;
+  std::vector<float> armTexels(64 * 64, 0.0f);
+  for (size_t i = 0; i < armTexels.size(); ++i) armTexels[i] = float(i % 64) / 63.0f;
+  DeviceImage out = hostImage(VK_FORMAT_R32G32B32A32_SFLOAT, w, h, VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+  DeviceImage sImg = hostImage(VK_FORMAT_R32G32B32A32_SFLOAT, w, h, VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT);
+  std::vector<float> first;
+  for (int styleI : {0, 1, 2, 0}) {
+    ArViewCreateInfo vi = AR_VIEW_CREATE_INFO_INIT;
+    vi.width = w;
+    vi.height = h;
+    vi.mesh = mesh;
+    vi.styles = 1u << styleI;
+    vi.outputs = (1u << AR_OUTPUT_S) | (1u << styleI);
+    vi.maxFramesInFlight = 2;
+    ArView v = nullptr;
+    ASSERT_EQ(arCreateView(c, &vi, &v), AR_SUCCESS) << arGetLastError(c);
+    const ArCamera cam = toArCamera(testCamera());
+    ASSERT_EQ(arSetViewCamera(v, &cam), AR_SUCCESS);
+    ArTextureData td = AR_TEXTURE_DATA_INIT;
+    td.width = td.height = 64;
+    td.channels = 1;
+    td.pixels = armTexels.data();
+    ASSERT_EQ(arSetViewArmData(v, &td), AR_SUCCESS) << arGetLastError(c);
+    for (uint64_t f = 0; f < 3; ++f) {
+      ArOutputImage outs[2]{{ArOutput(styleI), outputImage(out, VK_FORMAT_R32G32B32A32_SFLOAT, w, h)},
+                            {AR_OUTPUT_S, outputImage(sImg, VK_FORMAT_R32G32B32A32_SFLOAT, w, h)}};
+      ArRecordInfo ri = AR_RECORD_INFO_INIT;
+      ri.frameIndex = f;
+      ri.outputs = outs;
+      ri.outputCount = 2;
+      ASSERT_EQ(recordAndSubmit(v, ri), AR_SUCCESS) << arGetLastError(c);
+    }
+    const std::vector<float> s = readFloat(sImg, VK_FORMAT_R32G32B32A32_SFLOAT, w, h);
+    if (first.empty()) first = s;
+    else EXPECT_EQ(s, first) << "S of the view of style " << styleI << " differs from the first view's";
+    arDestroyView(v);
+  }
+  arDestroyMesh(mesh);
+  arDestroyContext(c);
+}
+
+
 } // namespace ar::test

@@ -11,8 +11,12 @@ endforeach()
 # A static library of its own so that the tests (tests/test_arm_canvas.cpp) link it without
 # the viewer executable; the ar-view executable, when added here, links it too.
 add_library(ar_viewer_core STATIC ${CMAKE_CURRENT_SOURCE_DIR}/viewer/arm_canvas.cpp)
-target_include_directories(ar_viewer_core PUBLIC ${AR_SOURCE_DIR})
-target_link_libraries(ar_viewer_core PUBLIC apparent_relief)
+# apparent_relief is PRIVATE (linked, its flags kept to this library's own sources): the
+# viewer's units use the loader's prototypes, which the module's VK_NO_PROTOTYPES and volk
+# renaming would take away (see ar_viewer_anim below).
+target_include_directories(ar_viewer_core PUBLIC ${AR_SOURCE_DIR} ${AR_SOURCE_DIR}/include)
+target_compile_definitions(ar_viewer_core PUBLIC GLM_FORCE_RADIANS GLM_FORCE_DEPTH_ZERO_TO_ONE)
+target_link_libraries(ar_viewer_core PUBLIC Vulkan::Headers glm::glm PRIVATE apparent_relief)
 target_compile_options(ar_viewer_core PRIVATE ${AR_WARNINGS})
 
 # --- ar_viewer_anim: the animated-glTF G-buffer of the viewer (tools/viewer/animated_gbuffer.hpp) ---
@@ -56,4 +60,9 @@ else()
   add_executable(ar_viewer_anim_link_check viewer/link_check.cpp)
   target_link_libraries(ar_viewer_anim_link_check PRIVATE ar_viewer_anim)
   target_compile_options(ar_viewer_anim_link_check PRIVATE ${AR_WARNINGS})
+endif()
+
+# --- ar-view, the interactive viewer (tools/viewer/CMakeLists.txt, docs/VIEWER.md) ---
+if(TARGET ar_viewer_anim)
+  add_subdirectory(viewer)
 endif()
