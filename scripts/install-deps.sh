@@ -12,6 +12,8 @@ PACKAGES=(
   libgtest-dev libbenchmark-dev
 )
 if [ "${AR_WITH_OPENCV:-1}" = "1" ]; then PACKAGES+=(libopencv-dev); fi
+# The loader fuzz campaigns (tests/fuzz/run_campaign.sh): AFL++ with GCC instrumentation.
+if [ "${AR_WITH_FUZZ:-0}" = "1" ]; then PACKAGES+=(afl++); fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do

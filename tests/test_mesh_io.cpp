@@ -471,7 +471,8 @@ TEST(MeshIo, UnreadableVerticesAreNamedInTheWarning) {
   EXPECT_EQ(m->triangleCount(), 1u);
   EXPECT_EQ(m->report.droppedInvalidFaces, 1u);
   ASSERT_FALSE(m->report.warnings.empty());
-  EXPECT_NE(m->report.warnings[0].find("1 of the file's 4 vertices could not be read (NaN/Inf"), std::string::npos)
+  EXPECT_NE(m->report.warnings[0].find("1 of the file's 4 vertices has non-finite (NaN/Inf) positions; 1 face using them dropped"),
+            std::string::npos)
       << m->report.warnings[0];
   std::ofstream(dir.file("oor.obj")) << "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\nf 1 2 5\n";
   auto o = loadMesh(dir.file("oor.obj"));
@@ -480,3 +481,150 @@ TEST(MeshIo, UnreadableVerticesAreNamedInTheWarning) {
   EXPECT_NE(o->report.warnings[0].find("out-of-range indices"), std::string::npos) << o->report.warnings[0];
 }
 } // namespace ar
+
+namespace {
+
+std::string plyBinary(const std::string& header, const std::vector<std::pair<char, double>>& values, bool big) {
+  std::string s = header;
+  for (auto [type, v] : values) {
+    char b[8];
+    size_t n = 0;
+    switch (type) {
+      case 'b': { uint8_t x = uint8_t(v); std::memcpy(b, &x, n = 1); break; }
+      case 'i': { int32_t x = int32_t(v); std::memcpy(b, &x, n = 4); break; }
+      case 'u': { uint32_t x = uint32_t(v); std::memcpy(b, &x, n = 4); break; }
+      case 's': { uint16_t x = uint16_t(v); std::memcpy(b, &x, n = 2); break; }
+      case 'f': { float x = float(v); std::memcpy(b, &x, n = 4); break; }
+      default: { std::memcpy(b, &v, n = 8); break; }
+    }
+    if (big) std::reverse(b, b + n);
+    s.append(b, n);
+  }
+  return s;
+}
+
+} // namespace
+
+// Stanford-style tristrips (with -1 restarts), list counts of every integer type, extra
+// elements and properties, in ASCII and both binary byte orders.
+TEST(MeshIo, PlyTristripsListTypesAndExtraElements) {
+  TempDir dir;
+  // A unit square strip 0 1 2 3 (two triangles), a restart, and a second square 4 5 6 7.
+  const std::string head =
+      "ply\nformat FORMAT 1.0\ncomment scan\nobj_info scanner 1\nelement camera 1\nproperty float view_px\nproperty list uchar int tags\n"
+      "element vertex 8\nproperty double x\nproperty float y\nproperty short z\nproperty uchar confidence\nproperty float intensity\n"
+      "element tristrips 1\nproperty list COUNT int vertex_indices\nelement range_grid 2\nproperty list uchar int vertex_indices\nend_header\n";
+  const double v[8][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}, {0, 0, 2}, {1, 0, 2}, {0, 1, 2}, {1, 1, 2}};
+  const int strip[] = {0, 1, 2, 3, -1, 4, 5, 6, 7};
+  auto build = [&](const std::string& format, const std::string& count, char countType, bool big) {
+    std::string h = head;
+    h.replace(h.find("FORMAT"), 6, format);
+    h.replace(h.find("COUNT"), 5, count);
+    if (format == "ascii") {
+      h += "0.5 2 7 9\n";
+      for (auto& p : v) h += std::to_string(p[0]) + " " + std::to_string(p[1]) + " " + std::to_string(int(p[2])) + " 255 0.25\n";
+      h += "9";
+      for (int i : strip) h.append(" ").append(std::to_string(i));
+      return h + "\n1 0\n0\n";
+    }
+    std::vector<std::pair<char, double>> vals = {{'f', 0.5}, {'b', 2}, {'i', 7}, {'i', 9}};
+    for (auto& p : v) vals.insert(vals.end(), {{'d', p[0]}, {'f', p[1]}, {'s', p[2]}, {'b', 255}, {'f', 0.25}});
+    vals.push_back({countType, 9});
+    for (int i : strip) vals.push_back({'i', i});
+    vals.insert(vals.end(), {{'b', 1}, {'i', 0}, {'b', 0}});
+    return plyBinary(h, vals, big);
+  };
+  const std::tuple<const char*, std::string> cases[] = {
+      {"ascii.ply", build("ascii", "int", 'i', false)},
+      {"le_uchar.ply", build("binary_little_endian", "uchar", 'b', false)},
+      {"le_uint.ply", build("binary_little_endian", "uint", 'u', false)},
+      {"be_int.ply", build("binary_big_endian", "int", 'i', true)},
+      {"be_uint8.ply", build("binary_big_endian", "uint8", 'b', true)}};
+  for (const auto& [name, bytes] : cases) {
+    writeFile(dir.file(name), bytes);
+    auto m = loadMesh(dir.file(name));
+    ASSERT_TRUE(m) << name << ": " << m.error().describe();
+    EXPECT_EQ(m->vertexCount(), 8u) << name;
+    ASSERT_EQ(m->triangleCount(), 4u) << name;
+    EXPECT_EQ(m->positions[7], glm::vec3(1, 1, 2)) << name;
+    // Alternating winding: every triangle of both squares faces the same way (+z).
+    for (size_t f = 0; f < 4; ++f) {
+      const uint32_t* t = &m->indices[3 * f];
+      const glm::vec3 n = glm::cross(m->positions[t[1]] - m->positions[t[0]], m->positions[t[2]] - m->positions[t[0]]);
+      EXPECT_GT(n.z, 0.0f) << name << " triangle " << f;
+    }
+    EXPECT_TRUE(m->report.warnings.empty() || m->report.droppedInvalidFaces == 0) << name;
+  }
+}
+
+// The hostile inputs of the issue: each is refused with a ParseError that says what is
+// wrong, at once (no hang, no huge allocation, no crash).
+TEST(MeshIo, HostileHeadersAreRefusedClearly) {
+  TempDir dir;
+  const std::string xyz = "property float x\nproperty float y\nproperty float z\n";
+  const std::tuple<const char*, std::string, const char*> cases[] = {
+      {"nocount.ply", "ply\nformat ascii 1.0\nelement vertex\n" + xyz + "end_header\n0 0 0\n", "has no valid count"},
+      {"control.ply", "ply\nformat ascii 1.0\nelement vertex 1\n" + xyz + "\x01end_header\n0 0 0\n", "control character"},
+      {"early.ply", "ply\nformat ascii 1.0\nproperty float x\nelement vertex 1\nend_header\n0\n", "property before any element"},
+      {"huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\n" + xyz + "end_header\n" + std::string(24, '\0'),
+       "more than the file's"},
+      {"slash.obj", "f /3\n", "no recognizable geometry"},
+      {"huge.off", "OFF\n4000000000 1 0\n0 0 0\n", "more than the file can hold"},
+  };
+  for (const auto& [name, bytes, what] : cases) {
+    writeFile(dir.file(name), bytes);
+    auto m = loadMesh(dir.file(name));
+    ASSERT_FALSE(m) << name;
+    EXPECT_EQ(m.error().code, ErrorCode::ParseError) << name << ": " << m.error().describe();
+    EXPECT_NE(m.error().message.find(what), std::string::npos) << name << ": " << m.error().message;
+    EXPECT_NE(m.error().message.find(name), std::string::npos) << name << ": " << m.error().message;
+  }
+  // Normals that do not exist are ignored, the face is kept.
+  writeFile(dir.file("normals.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nvn 0 0 1\nvn 0 0 1\nf 1//3 2//2 3//9\n");
+  auto n = loadMesh(dir.file("normals.obj"));
+  ASSERT_TRUE(n) << n.error().describe();
+  EXPECT_EQ(n->triangleCount(), 1u);
+  // A GLB whose BIN chunk claims 4 bytes more than the file holds.
+  TestGltf g = makeTestGltf(true, "");
+  std::string glb = glbContainer(g.json, g.bin);
+  uint32_t binLength = 0;
+  const size_t binHeader = glb.size() - g.bin.size() - 8;
+  std::memcpy(&binLength, glb.data() + binHeader, 4);
+  binLength += 4;
+  std::memcpy(glb.data() + binHeader, &binLength, 4);
+  writeFile(dir.file("short.glb"), glb);
+  auto b = loadMesh(dir.file("short.glb"));
+  ASSERT_FALSE(b);
+  EXPECT_EQ(b.error().code, ErrorCode::ParseError);
+  EXPECT_NE(b.error().message.find("chunk 1 declares"), std::string::npos) << b.error().message;
+}
+
+// NaN/Inf positions are reported the same way for every format: how many of the file's
+// vertices are non-finite and how many faces went with them.
+TEST(MeshIo, NonFinitePositionsReportedAlikeForEveryFormat) {
+  TempDir dir;
+  const std::string plyHead = "ply\nformat ascii 1.0\nelement vertex 5\nproperty float x\nproperty float y\nproperty float z\n"
+                              "element face 3\nproperty list uchar int vertex_indices\nend_header\n";
+  const std::string verts = "0 0 0\n1 0 0\n0 1 0\nnan 1 1\n1 inf 1\n";
+  const std::string faces = "3 0 1 2\n3 0 2 3\n3 1 2 4\n";
+  const std::pair<const char*, std::string> files[] = {
+      {"nan.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv nan 1 1\nv 1 inf 1\nf 1 2 3\nf 1 3 4\nf 2 3 5\n"},
+      {"nan.ply", plyHead + verts + faces},
+      {"nan.off", "OFF\n5 3 0\n" + verts + faces},
+      {"nan.stl", "solid s\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\n"
+                  "facet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 0 1 0\nvertex nan 1 1\nendloop\nendfacet\n"
+                  "facet normal 0 0 1\nouter loop\nvertex 1 0 0\nvertex 0 1 0\nvertex 1 inf 1\nendloop\nendfacet\nendsolid\n"},
+  };
+  for (const auto& [name, bytes] : files) {
+    writeFile(dir.file(name), bytes);
+    auto m = loadMesh(dir.file(name));
+    ASSERT_TRUE(m) << name << ": " << m.error().describe();
+    EXPECT_EQ(m->triangleCount(), 1u) << name;
+    EXPECT_EQ(m->report.droppedInvalidFaces, 2u) << name;
+    EXPECT_EQ(m->report.nonFiniteVertices, 2u) << name;
+    ASSERT_FALSE(m->report.warnings.empty()) << name;
+    EXPECT_NE(m->report.warnings[0].find("2 of the file's 5 vertices have non-finite (NaN/Inf) positions; 2 faces using them dropped"),
+              std::string::npos)
+        << name << ": " << m->report.warnings[0];
+  }
+}

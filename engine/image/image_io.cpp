@@ -37,6 +37,8 @@ struct PngState {
   uint32_t width = 0, height = 0, channels = 0, bitDepth = 0;
   std::vector<png_byte> data;
   std::vector<png_bytep> rows;
+  uint32_t maxSide = 0;
+  bool tooLarge = false;
 };
 
 void pngError(png_structp png, png_const_charp msg) {
@@ -53,6 +55,12 @@ bool readPngCore(PngState& st) {
   png_read_info(st.png, st.info);
   const png_uint_32 w = png_get_image_width(st.png, st.info);
   const png_uint_32 h = png_get_image_height(st.png, st.info);
+  if (st.maxSide && (w > st.maxSide || h > st.maxSide)) {
+    st.width = w;
+    st.height = h;
+    st.tooLarge = true;
+    return false;
+  }
   const int colorType = png_get_color_type(st.png, st.info);
   const int depth = png_get_bit_depth(st.png, st.info);
   if (colorType == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(st.png);
@@ -77,8 +85,16 @@ bool readPngCore(PngState& st) {
   return true;
 }
 
-Result<Image> loadPng(const std::string& path) {
+Error tooLargeError(const std::string& kind, const std::string& path, uint64_t w, uint64_t h, const ImageLimits& limits) {
+  return makeError(ErrorCode::InvalidArgument, std::string(limits.what) + " '" + path + "' is a " + kind + " of " +
+                                                   std::to_string(w) + "x" + std::to_string(h) + ", larger than the " +
+                                                   std::to_string(limits.maxSide) + "x" + std::to_string(limits.maxSide) +
+                                                   " allowed for it (refused before decoding)");
+}
+
+Result<Image> loadPng(const std::string& path, const ImageLimits& limits) {
   PngState st;
+  st.maxSide = limits.maxSide;
   st.file = std::fopen(path.c_str(), "rb");
   if (!st.file) return makeError(ErrorCode::FileNotFound, "cannot open '" + path + "'");
   st.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &st, pngError, pngWarning);
@@ -91,6 +107,7 @@ Result<Image> loadPng(const std::string& path) {
   const bool ok = readPngCore(st);
   png_destroy_read_struct(&st.png, &st.info, nullptr);
   std::fclose(st.file);
+  if (!ok && st.tooLarge) return tooLargeError("PNG", path, st.width, st.height, limits);
   if (!ok) {
     if (st.message == "image too large")
       return makeError(ErrorCode::OutOfMemory, "PNG '" + path + "' is larger than 2^28 samples");
@@ -113,7 +130,41 @@ Result<Image> loadPng(const std::string& path) {
   return img;
 }
 
-Result<Image> loadExr(const std::string& path) {
+// The data window of an EXR file's first header, read without OpenEXR (whose InputFile
+// allocates tables sized by it as soon as it opens the file). false when not found.
+bool exrDataWindow(const std::string& path, int64_t& w, int64_t& h) {
+  std::ifstream in(path, std::ios::binary);
+  std::string head(size_t(1) << 16, '\0');
+  in.read(head.data(), std::streamsize(head.size()));
+  head.resize(size_t(in.gcount()));
+  size_t p = 8;  // magic, version
+  for (int attrs = 0; attrs < 1024 && p < head.size(); ++attrs) {
+    const size_t nameEnd = head.find('\0', p);
+    if (nameEnd == std::string::npos || nameEnd == p) return false;
+    const size_t typeEnd = head.find('\0', nameEnd + 1);
+    if (typeEnd == std::string::npos || head.size() - typeEnd - 1 < 4) return false;
+    int32_t size;
+    std::memcpy(&size, head.data() + typeEnd + 1, 4);
+    const size_t value = typeEnd + 5;
+    if (size < 0 || size_t(size) > head.size() - value) return false;
+    if (head.compare(p, nameEnd - p, "dataWindow") == 0 && size == 16) {
+      int32_t b[4];
+      std::memcpy(b, head.data() + value, 16);
+      w = int64_t(b[2]) - b[0] + 1;
+      h = int64_t(b[3]) - b[1] + 1;
+      return true;
+    }
+    p = value + size_t(size);
+  }
+  return false;
+}
+
+Result<Image> loadExr(const std::string& path, const ImageLimits& limits) {
+  if (limits.maxSide) {
+    int64_t hw = 0, hh = 0;
+    if (exrDataWindow(path, hw, hh) && (hw > int64_t(limits.maxSide) || hh > int64_t(limits.maxSide)))
+      return tooLargeError("EXR", path, uint64_t(std::max<int64_t>(hw, 0)), uint64_t(std::max<int64_t>(hh, 0)), limits);
+  }
   try {
     Imf::InputFile file(path.c_str());
     const Imf::Header& header = file.header();
@@ -121,6 +172,8 @@ Result<Image> loadExr(const std::string& path) {
     const long w = long(dw.max.x) - dw.min.x + 1;
     const long h = long(dw.max.y) - dw.min.y + 1;
     if (w <= 0 || h <= 0) return makeError(ErrorCode::ParseError, "EXR '" + path + "' has an empty data window");
+    if (limits.maxSide && (w > long(limits.maxSide) || h > long(limits.maxSide)))
+      return tooLargeError("EXR", path, uint64_t(w), uint64_t(h), limits);
     const Imf::ChannelList& list = header.channels();
     auto has = [&](const char* name) { return list.findChannel(name) != nullptr; };
     std::vector<std::string> names;
@@ -236,7 +289,9 @@ float srgbDecode(float encoded) {
   return static_cast<float>(x <= 0.04045 ? x / 12.92 : std::pow((x + 0.055) / 1.055, 2.4));
 }
 
-Result<Image> loadImage(const std::string& path) {
+Result<Image> loadImage(const std::string& path) { return loadImage(path, ImageLimits{}); }
+
+Result<Image> loadImage(const std::string& path, const ImageLimits& limits) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec))
     return makeError(ErrorCode::FileNotFound, "image file '" + path + "' does not exist");
@@ -253,8 +308,8 @@ Result<Image> loadImage(const std::string& path) {
   if (got == 0) return makeError(ErrorCode::ParseError, "image file '" + path + "' is empty");
   static constexpr unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   static constexpr unsigned char kExr[4] = {0x76, 0x2f, 0x31, 0x01};
-  if (got == 8 && std::memcmp(sig.data(), kPng, 8) == 0) return loadPng(path);
-  if (got >= 4 && std::memcmp(sig.data(), kExr, 4) == 0) return loadExr(path);
+  if (got == 8 && std::memcmp(sig.data(), kPng, 8) == 0) return loadPng(path, limits);
+  if (got >= 4 && std::memcmp(sig.data(), kExr, 4) == 0) return loadExr(path, limits);
   return makeError(ErrorCode::ParseError, "'" + path + "' is neither a PNG nor an OpenEXR image (or is truncated)");
 }
 

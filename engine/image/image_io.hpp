@@ -34,6 +34,17 @@ namespace ar {
 /// announcing more than 2^28 samples).
 Result<Image> loadImage(const std::string& path);
 
+/// Size limits a caller puts on an image before it is decoded.
+struct ImageLimits {
+  uint32_t maxSide = 0;           ///< largest width or height allowed; 0 = no per-side limit
+  const char* what = "image";     ///< what the image is, for the message ("ARM")
+};
+
+/// As loadImage, but the header (PNG IHDR, EXR dataWindow) is read first and an image
+/// wider or taller than `limits.maxSide` is refused before any pixel is decoded or
+/// allocated: InvalidArgument naming the file, its size and the limit.
+Result<Image> loadImage(const std::string& path, const ImageLimits& limits);
+
 /// Writes `image` (1–4 channels, values clamped to [0, 1]) as a 16-bit PNG of the matching
 /// colour type. With `srgbEncode` the colour channels (not alpha) are passed through
 /// ar::srgbEncode before quantization. Quantization rounds to nearest: the reloaded value of

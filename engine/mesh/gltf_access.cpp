@@ -2,7 +2,11 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <new>
+
+#include "engine/mesh/mesh_parsers.hpp"
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <glm/gtc/quaternion.hpp>
@@ -56,9 +60,11 @@ Result<AccessorView> viewAccessor(const tinygltf::Model& model, int index, const
   v.count = acc.count;
   if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset)
     return makeError(ErrorCode::ParseError, std::string(what) + ": buffer view exceeds its buffer");
+  if (v.stride < elem) return makeError(ErrorCode::ParseError, std::string(what) + ": byteStride smaller than an element");
   if (v.count > 0) {
-    size_t need = acc.byteOffset + (v.count - 1) * v.stride + elem;
-    if (v.stride < elem || need > bv.byteLength || need < acc.byteOffset)
+    // (count - 1) * stride + elem <= byteLength - byteOffset, without overflow.
+    if (acc.byteOffset > bv.byteLength || bv.byteLength - acc.byteOffset < elem ||
+        v.count - 1 > (bv.byteLength - acc.byteOffset - elem) / v.stride)
       return makeError(ErrorCode::ParseError, std::string(what) + ": accessor exceeds its buffer view");
   }
   v.data = buf.data.data() + bv.byteOffset + acc.byteOffset;
@@ -115,8 +121,20 @@ Result<void> loadModel(const std::string& path, bool binary, tinygltf::Model& mo
   std::string err, warn;
   bool ok = false;
   try {
-    ok = binary ? loader.LoadBinaryFromFile(&model, &err, &warn, path)
-                : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    if (binary) {
+      // The container is checked before tinygltf sees it (tinygltf 2.7 reads past its buffer
+      // when a chunk is shorter than its header says), and handed over from memory.
+      std::ifstream f(path, std::ios::binary);
+      if (!f) return makeError(ErrorCode::FileNotFound, "cannot open '" + path + "'");
+      std::string bytes((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+      if (bytes.size() > 0xFFFFFFF0u) return makeError(ErrorCode::ParseError, "GLB '" + path + "' is larger than 4 GiB");
+      AR_TRY(meshparse::checkGlb(bytes, path));
+      const std::string baseDir = std::filesystem::path(path).parent_path().string();
+      ok = loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
+                                       unsigned(bytes.size()), baseDir);
+    } else {
+      ok = loader.LoadASCIIFromFile(&model, &err, &warn, path);
+    }
   } catch (const std::bad_alloc&) {
     return makeError(ErrorCode::OutOfMemory, "out of memory while reading '" + path + "'");
   } catch (const std::exception& e) {

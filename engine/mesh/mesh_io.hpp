@@ -14,8 +14,16 @@
 /// has them, otherwise computed for the whole mesh. The first perspective camera the scene
 /// walk meets is returned in `Mesh::camera`.
 ///
-/// OBJ, PLY (ASCII and binary), OFF and STL (ASCII and binary), through OpenMesh's readers;
-/// polygons are fan-triangulated. Supplied vertex normals are used (OBJ `vn`, PLY nx ny nz).
+/// OBJ, PLY (ASCII and both binary byte orders, faces or tristrips), OFF and STL (ASCII and
+/// binary), through the hardened readers of mesh_parsers.hpp (every count a header declares is
+/// bounded by the file's size before anything is allocated); polygons are fan-triangulated.
+/// Supplied vertex normals are used (OBJ `vn`, PLY nx ny nz, NOFF). A .glb container is
+/// checked (meshparse::checkGlb) before tinygltf reads it, and every accessor against its
+/// buffer view and buffer (gltf_access.hpp); a scene that instances more than 2^20 nodes or
+/// 2^26 vertices is refused.
+///
+/// Faces that use vertices with NaN/Inf positions are dropped in every format alike, with a
+/// warning that says how many of the file's vertices are non-finite and how many faces went.
 ///
 /// After reading, repairMesh() (mesh_repair.hpp) welds positions, drops broken faces and
 /// fills the report and the bounds.

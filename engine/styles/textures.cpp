@@ -165,7 +165,12 @@ Result<Image> loadTexture(const std::string& fileOrName, const std::vector<std::
   if (!std::filesystem::exists(fileOrName, ec))
     return makeError(ErrorCode::FileNotFound, "'" + fileOrName + "' is neither a built-in " + what + " (" +
                                                   joinNames(builtins) + ") nor an existing file");
-  return checkLoaded(loadImage(fileOrName), what, fileOrName);
+  // A lookup texture needs no more than a few thousand texels a side (the built-ins are
+  // 256): a larger header is refused before it is decoded or uploaded.
+  ImageLimits limits;
+  limits.maxSide = kMaxTextureSide;
+  limits.what = what.c_str();
+  return checkLoaded(loadImage(fileOrName, limits), what, fileOrName);
 }
 
 } // namespace

@@ -41,6 +41,9 @@ inline constexpr uint32_t kBuiltinArmSize = 256;
 /// Resolution of every built-in X-Toon texture: width (d axis) × height (r axis).
 inline constexpr uint32_t kBuiltinXToonWidth = 256;
 inline constexpr uint32_t kBuiltinXToonHeight = 128;
+/// Largest width or height of an ARM or X-Toon texture file: loadArm/loadXToon refuse a
+/// larger one (InvalidArgument) from its header, before decoding it.
+inline constexpr uint32_t kMaxTextureSide = 8192;
 
 /// "nonplanar", "convex", "convex-concave", "three-tone", "no-planes-no-saddles".
 std::vector<std::string> builtinArmNames();

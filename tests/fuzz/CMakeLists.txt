@@ -1,0 +1,38 @@
+# Stand-alone build of the loader fuzz harness (tests/fuzz/run_campaign.sh configures it with
+# afl-gcc-fast / afl-g++-fast): only the sources the loaders need, so that an instrumented
+# build takes a minute rather than the whole engine's Vulkan stack.
+cmake_minimum_required(VERSION 3.20)
+project(ar_fuzz CXX)
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+get_filename_component(AR_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
+
+find_package(Threads REQUIRED)
+find_package(TinyGLTF REQUIRED CONFIG)
+find_package(OpenEXR REQUIRED CONFIG)
+find_package(PNG REQUIRED)
+find_package(glm REQUIRED CONFIG)
+find_package(VulkanHeaders REQUIRED CONFIG)  # engine/core/result.hpp names VkResult
+
+set(AR_LOADER_SOURCES
+  ${AR_ROOT}/engine/core/result.cpp
+  ${AR_ROOT}/engine/mesh/mesh_io.cpp
+  ${AR_ROOT}/engine/mesh/mesh_parsers.cpp
+  ${AR_ROOT}/engine/mesh/mesh_repair.cpp
+  ${AR_ROOT}/engine/mesh/gltf_access.cpp
+  ${AR_ROOT}/engine/image/image.cpp
+  ${AR_ROOT}/engine/image/image_io.cpp
+  ${AR_ROOT}/engine/image/atomic_write.cpp
+  ${AR_ROOT}/engine/image/exr_writer.cpp
+  ${AR_ROOT}/engine/styles/textures.cpp
+  ${AR_ROOT}/tests/support/loader_seeds.cpp)
+add_library(ar_loaders STATIC ${AR_LOADER_SOURCES})
+target_include_directories(ar_loaders PUBLIC ${AR_ROOT} ${AR_ROOT}/include)
+target_compile_definitions(ar_loaders PUBLIC GLM_FORCE_RADIANS GLM_FORCE_DEPTH_ZERO_TO_ONE VK_NO_PROTOTYPES)
+target_compile_options(ar_loaders PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
+target_link_libraries(ar_loaders PUBLIC Vulkan::Headers glm::glm TinyGLTF::TinyGLTF OpenEXR::OpenEXR PNG::PNG Threads::Threads)
+
+add_executable(ar_fuzz_loader fuzz_loader.cpp)
+target_link_libraries(ar_fuzz_loader PRIVATE ar_loaders)
+add_executable(ar_fuzz_seeds write_seeds.cpp)
+target_link_libraries(ar_fuzz_seeds PRIVATE ar_loaders)
