@@ -11,6 +11,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -155,6 +156,19 @@ bool cleanError(ErrorCode c) {
          c == ErrorCode::OutOfMemory || c == ErrorCode::InvalidArgument;
 }
 
+// AR_MUTATION_KEEP=DIR keeps every mutant under DIR/FORMAT (to replay them through a
+// sanitizer build of tests/fuzz's harness); by default each is removed once loaded.
+void keepOrRemove(const fs::path& path, const std::string& ext) {
+  std::error_code ec;
+  if (const char* keep = std::getenv("AR_MUTATION_KEEP")) {
+    const fs::path dir = fs::path(keep) / ext;
+    fs::create_directories(dir, ec);
+    fs::rename(path, dir / path.filename(), ec);
+    if (!ec) return;
+  }
+  fs::remove(path, ec);
+}
+
 struct Tally {
   size_t loaded = 0, refused = 0;
 };
@@ -187,7 +201,7 @@ void mutateMeshes(const std::string& ext, Tally& tally) {
       ASSERT_TRUE(cleanError(m.error().code)) << "mutant " << i << ": " << m.error().describe();
       ASSERT_FALSE(m.error().message.empty());
     }
-    fs::remove(path);
+    keepOrRemove(path, ext);
   }
 }
 
@@ -213,7 +227,7 @@ void mutateImages(const std::string& ext, Tally& tally) {
       ASSERT_TRUE(cleanError(img.error().code) || img.error().code == ErrorCode::IoError)
           << "mutant " << i << ": " << img.error().describe();
     }
-    fs::remove(path);
+    keepOrRemove(path, ext);
   }
 }
 

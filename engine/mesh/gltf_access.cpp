@@ -130,8 +130,10 @@ Result<void> loadModel(const std::string& path, bool binary, tinygltf::Model& mo
       if (bytes.size() > 0xFFFFFFF0u) return makeError(ErrorCode::ParseError, "GLB '" + path + "' is larger than 4 GiB");
       AR_TRY(meshparse::checkGlb(bytes, path));
       const std::string baseDir = std::filesystem::path(path).parent_path().string();
-      ok = loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()),
-                                       unsigned(bytes.size()), baseDir);
+      uint32_t length = 0;  // checked: within the file
+      std::memcpy(&length, bytes.data() + 8, 4);
+      ok = loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(bytes.data()), length,
+                                       baseDir);
     } else {
       ok = loader.LoadASCIIFromFile(&model, &err, &warn, path);
     }

@@ -1,5 +1,6 @@
 #include "engine/mesh/mesh_parsers.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -229,8 +230,8 @@ struct PlyElement {
 };
 
 double readBinary(const unsigned char* p, PlyType t, bool big) {
-  unsigned char b[8];
-  const size_t n = plySize(t);
+  unsigned char b[8] = {};
+  const size_t n = std::min<size_t>(plySize(t), sizeof b);
   for (size_t i = 0; i < n; ++i) b[i] = big ? p[n - 1 - i] : p[i];
   switch (t) {
     case PlyType::I8: return double(int8_t(b[0]));

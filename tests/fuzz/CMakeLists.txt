@@ -32,7 +32,11 @@ target_compile_definitions(ar_loaders PUBLIC GLM_FORCE_RADIANS GLM_FORCE_DEPTH_Z
 target_compile_options(ar_loaders PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 target_link_libraries(ar_loaders PUBLIC Vulkan::Headers glm::glm TinyGLTF::TinyGLTF OpenEXR::OpenEXR PNG::PNG Threads::Threads)
 
+option(AR_FUZZ_PERSISTENT "AFL++ persistent mode (needs afl-g++-fast's runtime)" ON)
 add_executable(ar_fuzz_loader fuzz_loader.cpp)
 target_link_libraries(ar_fuzz_loader PRIVATE ar_loaders)
+if(NOT AR_FUZZ_PERSISTENT)
+  target_compile_definitions(ar_fuzz_loader PRIVATE AR_FUZZ_NO_PERSISTENT)
+endif()
 add_executable(ar_fuzz_seeds write_seeds.cpp)
 target_link_libraries(ar_fuzz_seeds PRIVATE ar_loaders)

@@ -1,7 +1,7 @@
 // AFL++ harness for every loader: `ar_fuzz_loader FORMAT [FILE]`, FORMAT one of obj ply off
 // stl gltf glb (loadMesh) or png exr (loadArm, the texture path of --arm). With FILE it loads
 // that file once (to replay a finding); without, it runs AFL++'s persistent shared-memory
-// loop when built with afl-g++-fast, else reads the input from stdin. Each input is written
+// loop when built with afl-g++-fast, else reads the input from stdin (fork server). Each input is written
 // to a private file with the format's extension, since loadMesh chooses the reader by it.
 
 #include <cstdio>
@@ -16,7 +16,10 @@
 #include "engine/mesh/mesh_io.hpp"
 #include "engine/styles/textures.hpp"
 
-#ifdef __AFL_FUZZ_TESTCASE_LEN
+// Persistent mode needs the runtime of afl-g++-fast (GCC plugin); the classic afl-g++
+// instrumentation has only the fork server (the build defines AR_FUZZ_NO_PERSISTENT).
+#if defined(__AFL_FUZZ_TESTCASE_LEN) && !defined(AR_FUZZ_NO_PERSISTENT)
+#define AR_FUZZ_PERSISTENT 1
 __AFL_FUZZ_INIT();
 #endif
 
@@ -58,7 +61,7 @@ int main(int argc, char** argv) {
   }
   const char* tmp = std::getenv("AFL_TMPDIR");
   const std::string path = std::string(tmp ? tmp : "/tmp") + "/ar_fuzz_" + std::to_string(::getpid()) + "." + format;
-#ifdef __AFL_FUZZ_TESTCASE_LEN
+#ifdef AR_FUZZ_PERSISTENT
   __AFL_INIT();
   const unsigned char* buf = __AFL_FUZZ_TESTCASE_BUF;
   while (__AFL_LOOP(10000)) {

@@ -5,7 +5,7 @@
 #   JOBS    parallel afl-fuzz instances (default 1; one main, the rest secondaries)
 #
 # Builds the harness (tests/fuzz/CMakeLists.txt: the loader sources only) with GCC
-# instrumentation (afl-gcc-fast / afl-g++-fast from Debian's afl++; set AR_FUZZ_SANITIZE=1
+# instrumentation (afl-g++-fast, else afl-g++, from Debian's afl++; set AR_FUZZ_SANITIZE=1
 # for ASan + UBSan through AFL_USE_ASAN / AFL_USE_UBSAN) in its own build folder, seeds it
 # with the hand-made files of tests/support/loader_seeds.cpp, the regression inputs of
 # tests/data/fuzz/FORMAT and the small files of ../shared/data, and runs afl-fuzz with the
@@ -25,11 +25,20 @@ ROOT=$(cd "$HERE/../.." && pwd)
 BUILD=${AR_FUZZ_BUILD:-$ROOT/build-fuzz}
 SHARED=${AR_SHARED_DATA:-$ROOT/../shared/data}
 
-command -v afl-g++-fast >/dev/null || { echo "afl-g++-fast not found: apt-get install afl++" >&2; exit 1; }
+command -v afl-fuzz >/dev/null || { echo "afl-fuzz not found: apt-get install afl++" >&2; exit 1; }
+
+# GCC instrumentation: the GCC plugin (afl-g++-fast) when it loads; Debian 12's afl++ 4.04c
+# plugin refuses a GCC rebuilt since ("GCC and plugin have incompatible versions"), and then
+# the classic assembler-level GCC instrumentation (afl-g++) is used.
+probe=$(mktemp -d)
+printf 'int main() { return 0; }\n' >"$probe/p.cpp"
+if afl-g++-fast -o "$probe/p" "$probe/p.cpp" >/dev/null 2>&1; then CXX=afl-g++-fast PERSISTENT=ON
+else CXX=afl-g++ PERSISTENT=OFF; echo "run_campaign: afl-g++-fast unusable here, using $CXX"; fi
+rm -rf "$probe"
 
 if [ "${AR_FUZZ_SANITIZE:-0}" = "1" ]; then export AFL_USE_ASAN=1 AFL_USE_UBSAN=1; BUILD=$BUILD-asan; fi
 cmake -S "$HERE" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_C_COMPILER=afl-gcc-fast -DCMAKE_CXX_COMPILER=afl-g++-fast >/dev/null
+  -DCMAKE_CXX_COMPILER=$CXX -DAR_FUZZ_PERSISTENT=$PERSISTENT >/dev/null
 nice -n 19 ninja -C "$BUILD" -j"${AR_FUZZ_BUILD_JOBS:-2}" ar_fuzz_loader ar_fuzz_seeds
 
 SEEDS=$BUILD/seeds/$FORMAT
