@@ -159,8 +159,10 @@ struct GltfBuilder {
 
   // Instancing budget: a small file must not make the importer balloon by reusing one
   // large accessor through many nodes.
-  static constexpr size_t kMaxVisits = size_t(1) << 20;
+  static constexpr size_t kMaxVisits = size_t(1) << 18;
+  static constexpr size_t kMaxPrimitives = size_t(1) << 16;
   static constexpr size_t kMaxVertices = size_t(1) << 26;
+  size_t primitives = 0;
 
   Result<void> addPrimitive(const tinygltf::Primitive& prim, const glm::mat4& world) {
     int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
@@ -176,6 +178,8 @@ struct GltfBuilder {
       addWarning(mesh.report, "glTF primitives without POSITION skipped");
       return {};
     }
+    if (++primitives > kMaxPrimitives)
+      return makeError(ErrorCode::ParseError, "the scene instances more than " + std::to_string(kMaxPrimitives) + " primitives");
     auto positions = gltf::readVec3(model, pos->second, "POSITION");
     if (!positions) return positions.error();
     if (positions->size() > kMaxVertices - mesh.positions.size())

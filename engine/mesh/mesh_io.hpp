@@ -19,8 +19,8 @@
 /// bounded by the file's size before anything is allocated); polygons are fan-triangulated.
 /// Supplied vertex normals are used (OBJ `vn`, PLY nx ny nz, NOFF). A .glb container is
 /// checked (meshparse::checkGlb) before tinygltf reads it, and every accessor against its
-/// buffer view and buffer (gltf_access.hpp); a scene that instances more than 2^20 nodes or
-/// 2^26 vertices is refused.
+/// buffer view and buffer (gltf_access.hpp); a scene that instances more than 2^18 nodes,
+/// 2^16 primitives or 2^26 vertices is refused (ParseError).
 ///
 /// Faces that use vertices with NaN/Inf positions are dropped in every format alike, with a
 /// warning that says how many of the file's vertices are non-finite and how many faces went.

@@ -59,17 +59,17 @@ mkdir -p "$OUT"
 export AFL_SKIP_CPUFREQ=1 AFL_NO_UI=1 AFL_TMPDIR=${AFL_TMPDIR:-$BUILD/tmp}
 mkdir -p "$AFL_TMPDIR"
 # Memory limit: a loader must never balloon, so 1 GiB is plenty (ASan needs none: -m none).
-MEM=1024
-[ "${AR_FUZZ_SANITIZE:-0}" = "1" ] && MEM=none
+MEM=1024 TIMEOUT=2000
+[ "${AR_FUZZ_SANITIZE:-0}" = "1" ] && MEM=none TIMEOUT=5000
 RESUME=()
 [ -d "$OUT/main/queue" ] && RESUME=(-i -) || RESUME=(-i "$SEEDS")
 pids=()
 for ((j = 1; j < JOBS; ++j)); do
-  nice -n 19 afl-fuzz "${RESUME[@]}" -o "$OUT" -S "sec$j" -x "$HERE/dict/$FORMAT.dict" -m "$MEM" -t 2000 \
+  nice -n 19 afl-fuzz "${RESUME[@]}" -o "$OUT" -S "sec$j" -x "$HERE/dict/$FORMAT.dict" -m "$MEM" -t "$TIMEOUT" \
     -V "$SECONDS_TO_RUN" -- "$BUILD/ar_fuzz_loader" "$FORMAT" >"$OUT/sec$j.log" 2>&1 &
   pids+=($!)
 done
-nice -n 19 afl-fuzz "${RESUME[@]}" -o "$OUT" -M main -x "$HERE/dict/$FORMAT.dict" -m "$MEM" -t 2000 \
+nice -n 19 afl-fuzz "${RESUME[@]}" -o "$OUT" -M main -x "$HERE/dict/$FORMAT.dict" -m "$MEM" -t "$TIMEOUT" \
   -V "$SECONDS_TO_RUN" -- "$BUILD/ar_fuzz_loader" "$FORMAT" | tail -n 20
 for p in "${pids[@]}"; do wait "$p" || true; done
 
