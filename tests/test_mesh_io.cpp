@@ -628,3 +628,37 @@ TEST(MeshIo, NonFinitePositionsReportedAlikeForEveryFormat) {
         << name << ": " << m->report.warnings[0];
   }
 }
+
+// OFF variants (colours, normals, comments, counts on the magic line, binary) and an ASCII
+// STL whose solid name holds keywords.
+TEST(MeshIo, OffVariantsAndStlSolidName) {
+  TempDir dir;
+  const std::pair<const char*, std::string> files[] = {
+      {"c.off", "COFF # coloured\n3 1 0\n0 0 0 255 0 0 255\n1 0 0 0 255 0 255\n0 1 0 0 0 255 255\n3 0 1 2 255 255 255\n"},
+      {"n.off", "NOFF 3 1 0\n0 0 0 0 0 1\n1 0 0 0 0 1\n0 1 0 0 0 1\n3 0 1 2\n"},
+      {"s.stl", "solid vertex facet endsolid\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\nendloop\nendfacet\nendsolid vertex\n"},
+  };
+  for (const auto& [name, bytes] : files) {
+    writeFile(dir.file(name), bytes);
+    auto m = loadMesh(dir.file(name));
+    ASSERT_TRUE(m) << name << ": " << m.error().describe();
+    EXPECT_EQ(m->vertexCount(), 3u) << name;
+    EXPECT_EQ(m->triangleCount(), 1u) << name;
+    EXPECT_TRUE(m->report.warnings.empty() || m->report.droppedInvalidFaces == 0) << name;
+  }
+  std::string b = "OFF BINARY\n";
+  auto be = [&](uint32_t v) { for (int k = 3; k >= 0; --k) b.push_back(char((v >> (8 * k)) & 0xFF)); };
+  be(3), be(1), be(0);
+  const float v[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  for (float f : v) {
+    uint32_t u;
+    std::memcpy(&u, &f, 4);
+    be(u);
+  }
+  be(3), be(0), be(1), be(2), be(0);
+  writeFile(dir.file("b.off"), b);
+  auto m = loadMesh(dir.file("b.off"));
+  ASSERT_TRUE(m) << m.error().describe();
+  EXPECT_EQ(m->triangleCount(), 1u);
+  EXPECT_EQ(m->positions[1], glm::vec3(1, 0, 0));
+}

@@ -654,6 +654,7 @@ Result<PolygonSoup> parseStl(std::string_view data, const std::string& path) {
   Welder weld{soup, {}};
   if (data.substr(0, 5) == "solid" && !binarySize) {
     Tokens t(data);
+    t.skipLine();  // the solid's name may be any text
     std::string_view s;
     size_t facets = 0, endfacets = 0;
     bool endsolid = false, inFacet = false;
