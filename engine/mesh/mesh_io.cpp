@@ -140,7 +140,8 @@ Result<Mesh> loadPolygonFile(const std::string& path, const std::string& ext, co
     if (nonFinite)
       return makeError(ErrorCode::InvalidMesh, "'" + path + "' holds no readable faces: " + std::to_string(nonFinite) +
                                                    " of its " + count(n, "vertex", "vertices") +
-                                                   " have non-finite (NaN/Inf) or unparsable coordinates");
+                                                   (nonFinite == 1 ? " has" : " have") +
+                                                   " non-finite (NaN/Inf) or unparsable coordinates");
     return makeError(ErrorCode::InvalidMesh, "'" + path + "' holds no faces");
   }
   return mesh;
