@@ -230,6 +230,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"degenerate_mesh", writeFile("flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n") + " -o $OUT", "", "flat.obj"},
         BadCase{"unknown_style", "-o $OUT --style watercolor", "", "watercolor"},
         BadCase{"unknown_arm", "-o $OUT --arm no-such-arm", "", "no-such-arm"},
+        // A 261 KB PNG of 16384x16384: refused from its header, not decoded (5.3 GB) and uploaded.
+        BadCase{"oversized_arm", std::string("-o $OUT --arm ") + AR_TEST_DATA_DIR + "/fuzz/png/16384x16384-gray.png", "", "8192x8192"},
         BadCase{"sigma_out_of_range", "-o $OUT --sigma 100", "", "sigma"},
         BadCase{"negative_alpha", "-o $OUT --alpha -1", "", "alpha"},
         BadCase{"alpha_not_a_number", "-o $OUT --alpha lots", "", "alpha"},
