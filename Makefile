@@ -33,8 +33,11 @@ endif
 # process and fails its test; leaks only suppressed inside the loader and Mesa (cmake/lsan.supp).
 # SANITIZE_TESTS="" runs the whole suite; make test passes the CI subset.
 SANITIZE_TESTS ?=
+# The tests' executables and the tools they run (no benchmarks, no shared library: the
+# package tests stay in the normal build).
 build-sanitize: deps
-	cmake -S . -B $(SANITIZE_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAR_SANITIZE=ON -DAR_BUILD_BENCHMARKS=OFF
+	cmake -S . -B $(SANITIZE_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAR_SANITIZE=ON \
+	  -DAR_BUILD_BENCHMARKS=OFF -DAR_BUILD_SHARED=OFF
 	cmake --build $(SANITIZE_BUILD) -j $(JOBS)
 
 SANITIZER_ENV = ASAN_OPTIONS=halt_on_error=1:detect_leaks=1:exitcode=86 \

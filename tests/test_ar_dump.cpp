@@ -234,7 +234,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"unknown_style", "-o $OUT --style watercolor", "", "watercolor"},
         BadCase{"unknown_arm", "-o $OUT --arm no-such-arm", "", "no-such-arm"},
         // A 261 KB PNG of 16384x16384: refused from its header, not decoded (5.3 GB) and uploaded.
-        BadCase{"oversized_arm", std::string("-o $OUT --arm ") + AR_TEST_DATA_DIR + "/fuzz/png/16384x16384-gray.png", "", "8192x8192"},
+        BadCase{"oversized_arm", std::string("-o $OUT --arm ") + AR_TEST_DATA_DIR + "/fuzz/png/16384x16384-gray.png", "", "4096x4096"},
         BadCase{"sigma_out_of_range", "-o $OUT --sigma 100", "", "sigma"},
         BadCase{"negative_alpha", "-o $OUT --alpha -1", "", "alpha"},
         BadCase{"alpha_not_a_number", "-o $OUT --alpha lots", "", "alpha"},

@@ -289,7 +289,7 @@ TEST(LoaderRegression, OversizedTexturesRefusedFromTheirHeaders) {
       ASSERT_FALSE(img) << file;
       EXPECT_EQ(img.error().code, ErrorCode::InvalidArgument) << img.error().describe();
       EXPECT_NE(img.error().message.find(size), std::string::npos) << img.error().message;
-      EXPECT_NE(img.error().message.find("8192x8192"), std::string::npos) << img.error().message;
+      EXPECT_NE(img.error().message.find("4096x4096"), std::string::npos) << img.error().message;
       EXPECT_NE(img.error().message.find(path), std::string::npos) << img.error().message;
     }
   }

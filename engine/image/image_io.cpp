@@ -130,40 +130,64 @@ Result<Image> loadPng(const std::string& path, const ImageLimits& limits) {
   return img;
 }
 
-// The data window of an EXR file's first header, read without OpenEXR (whose InputFile
-// allocates tables sized by it as soon as it opens the file). false when not found.
-bool exrDataWindow(const std::string& path, int64_t& w, int64_t& h) {
-  std::ifstream in(path, std::ios::binary);
-  std::string head(size_t(1) << 16, '\0');
+// Walks an EXR file's (single-part, scan-line or tiled) header without OpenEXR, whose
+// InputFile allocates what an attribute's size field claims (a 935-byte file claiming a
+// 1.8 GB string took 2 GB and 10 s) and tables sized by the data window as soon as it opens
+// the file. Every attribute must fit in the file; the data window is returned.
+Result<void> exrHeaderCheck(const std::string& path, int64_t& w, int64_t& h) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return makeError(ErrorCode::FileNotFound, "cannot open '" + path + "'");
+  const std::streamoff fileSize = in.tellg();
+  in.seekg(0);
+  // A header of a lookup texture is a few hundred bytes; 16 MiB bounds the read.
+  std::string head(size_t(std::min<std::streamoff>(fileSize, std::streamoff(16) << 20)), '\0');
   in.read(head.data(), std::streamsize(head.size()));
   head.resize(size_t(in.gcount()));
-  size_t p = 8;  // magic, version
-  for (int attrs = 0; attrs < 1024 && p < head.size(); ++attrs) {
+  auto bad = [&](const std::string& why) { return makeError(ErrorCode::ParseError, "EXR '" + path + "': " + why); };
+  if (head.size() < 8 || head.compare(0, 4, "\x76\x2f\x31\x01") != 0) return bad("not an OpenEXR file (bad magic number)");
+  uint32_t version;
+  std::memcpy(&version, head.data() + 4, 4);
+  if (version & 0x1800u) return bad("multi-part and deep files are not supported");
+  size_t p = 8;
+  bool haveWindow = false;
+  for (int attrs = 0;; ++attrs) {
+    if (p >= head.size()) return bad("the header does not end within the file");
+    if (head[p] == '\0') break;  // end of the header
+    if (attrs >= 4096) return bad("more than 4096 header attributes");
     const size_t nameEnd = head.find('\0', p);
-    if (nameEnd == std::string::npos || nameEnd == p) return false;
+    if (nameEnd == std::string::npos || nameEnd - p > 255) return bad("an attribute name is not terminated");
     const size_t typeEnd = head.find('\0', nameEnd + 1);
-    if (typeEnd == std::string::npos || head.size() - typeEnd - 1 < 4) return false;
+    if (typeEnd == std::string::npos || typeEnd - nameEnd > 256 || head.size() - typeEnd - 1 < 4)
+      return bad("an attribute type is not terminated");
     int32_t size;
     std::memcpy(&size, head.data() + typeEnd + 1, 4);
     const size_t value = typeEnd + 5;
-    if (size < 0 || size_t(size) > head.size() - value) return false;
-    if (head.compare(p, nameEnd - p, "dataWindow") == 0 && size == 16) {
+    const std::string name = head.substr(p, nameEnd - p);
+    if (size < 0 || size_t(size) > head.size() - value)
+      return bad("attribute '" + name + "' claims " + std::to_string(size) + " bytes, beyond the file's " +
+                 std::to_string(fileSize));
+    if (name == "dataWindow" && size == 16) {
       int32_t b[4];
       std::memcpy(b, head.data() + value, 16);
       w = int64_t(b[2]) - b[0] + 1;
       h = int64_t(b[3]) - b[1] + 1;
-      return true;
+      haveWindow = true;
     }
     p = value + size_t(size);
   }
-  return false;
+  if (!haveWindow) return bad("the header has no dataWindow");
+  return {};
 }
 
 Result<Image> loadExr(const std::string& path, const ImageLimits& limits) {
-  if (limits.maxSide) {
+  {
     int64_t hw = 0, hh = 0;
-    if (exrDataWindow(path, hw, hh) && (hw > int64_t(limits.maxSide) || hh > int64_t(limits.maxSide)))
-      return tooLargeError("EXR", path, uint64_t(std::max<int64_t>(hw, 0)), uint64_t(std::max<int64_t>(hh, 0)), limits);
+    if (auto r = exrHeaderCheck(path, hw, hh); !r) return r.error();
+    if (hw <= 0 || hh <= 0) return makeError(ErrorCode::ParseError, "EXR '" + path + "' has an empty data window");
+    if (limits.maxSide && (hw > int64_t(limits.maxSide) || hh > int64_t(limits.maxSide)))
+      return tooLargeError("EXR", path, uint64_t(hw), uint64_t(hh), limits);
+    if (uint64_t(hw) * uint64_t(hh) > kMaxSamples)
+      return makeError(ErrorCode::OutOfMemory, "EXR '" + path + "' is larger than 2^28 samples");
   }
   try {
     Imf::InputFile file(path.c_str());

@@ -42,8 +42,10 @@ inline constexpr uint32_t kBuiltinArmSize = 256;
 inline constexpr uint32_t kBuiltinXToonWidth = 256;
 inline constexpr uint32_t kBuiltinXToonHeight = 128;
 /// Largest width or height of an ARM or X-Toon texture file: loadArm/loadXToon refuse a
-/// larger one (InvalidArgument) from its header, before decoding it.
-inline constexpr uint32_t kMaxTextureSide = 8192;
+/// larger one (InvalidArgument) from its header, before decoding it. 4096² RGBA floats are
+/// 256 MiB: a few hundred KB of compressed PNG/EXR must not cost more (an 8192² EXR of 935
+/// bytes took 10 s to decode under ASan).
+inline constexpr uint32_t kMaxTextureSide = 4096;
 
 /// "nonplanar", "convex", "convex-concave", "three-tone", "no-planes-no-saddles".
 std::vector<std::string> builtinArmNames();

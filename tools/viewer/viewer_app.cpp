@@ -206,7 +206,6 @@ private:
   bool paramsDirty_ = true;
   bool styleDirty_ = false;
   bool armInMemory_ = false;  // the view's ARM came from the canvas (AR_ARM_FROM_MEMORY)
-  std::vector<std::string> log_;
 
   // images the module writes
   OwnedImage display_, sImage_;
@@ -332,13 +331,11 @@ void Viewer::createModule() {
   ci.queueFamilyIndex = host_->family;
   ci.getInstanceProcAddr = &vkGetInstanceProcAddr;
   ci.getDeviceProcAddr = &vkGetDeviceProcAddr;
-  ci.messageCallback = [](ArMessageSeverity severity, const char* message, void* user) {
-    auto* v = static_cast<Viewer*>(user);
+  // Messages arrive from the worker thread too: stderr only (fprintf is thread-safe).
+  ci.messageCallback = [](ArMessageSeverity severity, const char* message, void*) {
     if (severity >= AR_MESSAGE_SEVERITY_WARNING) std::fprintf(stderr, "ar-view: [apparent_relief] %s\n", message);
-    // Messages arrive from the worker too; the log is only read when no job runs.
-    if (!v->jobBusy_) v->log_.emplace_back(message);
   };
-  ci.messageUserData = this;
+  ci.messageUserData = nullptr;
   checkAr(arCreateContext(&ci, &ctx_), nullptr, "arCreateContext");
   arDefaultDescriptorParams(&desc_);
   arDefaultStyleParams(&style_);
