@@ -1,6 +1,6 @@
 // ar-curvature: per-vertex principal curvatures of a mesh to a PLY file (SPEC.md section 11).
 //
-//   ar-curvature MESH -o OUT.ply [--directions] [--threads N]
+//   ar-curvature MESH -o OUT.ply [--directions] [--threads N] [--estimator rusinkiewicz|quadric]
 //   ar-curvature ANIM.glb --time T [--animation NAME|N] [--device cpu|gpu] -o OUT.ply
 //
 // With --time (or --animation), a glTF file is evaluated at time T (seconds) of the chosen
@@ -9,6 +9,11 @@
 // the rest pose's topology (engine/anim/frame_curvature.hpp). --device gpu computes the
 // curvatures with the per-frame GPU passes (engine/anim/gpu_curvature.hpp, float32) instead of
 // the double CPU estimator; it gives no principal directions.
+//
+// --estimator picks the CPU estimator (engine/mesh/curvature.hpp): rusinkiewicz (default, the
+// per-face tensors of Rusinkiewicz 2004, as the GPU passes) or quadric (a per-vertex cubic jet
+// fit over an adaptive 2-ring, more accurate on irregular triangulations); quadric is refused
+// with --time, --animation or --device gpu, whose per-frame estimators are Rusinkiewicz's.
 //
 // Prints a summary (counts, repairs, curvature statistics, auto alpha, feature size, time).
 // On any failure: one line on stderr, exit status 1, and no output file.
@@ -55,7 +60,7 @@ int main(int argc, char** argv) {
   bool directions = false;
   unsigned threads = 0;
   double time = 0.0;
-  std::string animation, device = "cpu";
+  std::string animation, device = "cpu", estimator = "rusinkiewicz";
   app.add_option("mesh", input, "input mesh (.gltf .glb .obj .ply .off .stl)")->required();
   app.add_option("-o,--output", output, "output PLY file")->required();
   app.add_flag("--directions", directions, "also write the principal directions d1, d2");
@@ -65,6 +70,8 @@ int main(int argc, char** argv) {
   auto* animOpt = app.add_option("--animation", animation, "glTF: the animation, by name or index (default 0)");
   app.add_option("--device", device, "where the curvatures are computed: cpu (double, default) or gpu (the per-frame passes)")
       ->check(CLI::IsMember({"cpu", "gpu"}));
+  app.add_option("--estimator", estimator, "CPU curvature estimator: rusinkiewicz (default) or quadric (jet fit)")
+      ->check(CLI::IsMember({"rusinkiewicz", "quadric"}));
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -82,6 +89,10 @@ int main(int argc, char** argv) {
   const bool animated = timeOpt->count() > 0 || animOpt->count() > 0;
   if (device == "gpu" && directions)
     return fail(ar::makeError(ar::ErrorCode::InvalidArgument, "--directions needs --device cpu (the GPU passes give k1, k2 only)"));
+  const bool quadric = estimator == "quadric";
+  if (quadric && (animated || device == "gpu"))
+    return fail(ar::makeError(ar::ErrorCode::InvalidArgument,
+                              "--estimator quadric needs a static mesh and --device cpu (the per-frame estimators are Rusinkiewicz's)"));
   ar::Result<ar::Mesh> mesh = ar::makeError(ar::ErrorCode::Internal, "no mesh");
   std::vector<glm::vec3> positions;  // the frame's positions, on `mesh`'s (rest) topology
   if (animated) {
@@ -105,6 +116,7 @@ int main(int argc, char** argv) {
     if (!mesh) return fail(mesh.error());
     ar::CurvatureOptions options;
     options.threads = threads;
+    if (quadric) options.estimator = ar::CurvatureEstimator::Quadric;
     if (auto r = ar::computeCurvatures(*mesh, options); !r) return fail(r.error());
     positions = mesh->positions;
   }
@@ -157,6 +169,7 @@ int main(int argc, char** argv) {
               rep.boundaryEdges, rep.nonManifoldEdges, rep.nonManifoldVertices,
               rep.computedNormals ? "computed (angle-weighted)" : "from the file");
   for (const auto& w : rep.warnings) std::printf("  warning: %s\n", w.c_str());
+  std::printf("  estimator: %s\n", quadric ? "quadric (cubic jet fit, adaptive 2-ring)" : "rusinkiewicz (per-face tensors)");
   printStats("k1", mesh->k1);
   printStats("k2", mesh->k2);
   std::printf("  auto alpha %.6g, feature size %.6g\n", mesh->autoAlpha, mesh->featureSize);

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 #include <new>
 #include <system_error>
 
@@ -185,13 +187,146 @@ WeldedCurvatures estimateCurvatures(const WeldedMesh& w, unsigned threads) {
   return out;
 }
 
+namespace {
+
+// Solves the symmetric positive definite system A x = b (n ≤ 9, row-major n × n) by
+// Cholesky; false when a pivot falls below 1e-10 of the largest diagonal entry (the
+// neighbourhood does not determine the fit).
+bool solveSpd(double* A, double* b, int n) {
+  double dmax = 0.0;
+  for (int i = 0; i < n; ++i) dmax = std::max(dmax, A[i * n + i]);
+  if (!(dmax > 0.0)) return false;
+  for (int j = 0; j < n; ++j) {
+    double d = A[j * n + j];
+    for (int k = 0; k < j; ++k) d -= A[j * n + k] * A[j * n + k];
+    if (!(d > 1e-10 * dmax)) return false;
+    double l = std::sqrt(d);
+    A[j * n + j] = l;
+    for (int i = j + 1; i < n; ++i) {
+      double s = A[i * n + j];
+      for (int k = 0; k < j; ++k) s -= A[i * n + k] * A[j * n + k];
+      A[i * n + j] = s / l;
+    }
+  }
+  for (int i = 0; i < n; ++i) {  // L y = b
+    double s = b[i];
+    for (int k = 0; k < i; ++k) s -= A[i * n + k] * b[k];
+    b[i] = s / A[i * n + i];
+  }
+  for (int i = n - 1; i >= 0; --i) {  // Lᵀ x = y
+    double s = b[i];
+    for (int k = i + 1; k < n; ++k) s -= A[k * n + i] * b[k];
+    b[i] = s / A[i * n + i];
+  }
+  return true;
+}
+
+} // namespace
+
+WeldedCurvatures estimateJetCurvatures(const WeldedMesh& w, unsigned threads) {
+  WeldedCurvatures out = estimateCurvatures(w, threads);  // fallback values and the areas
+  const size_t nv = w.vertexCount();
+  constexpr size_t kMinNeighbours = 12;
+  constexpr int kMaxRings = 4;
+  unsigned tv = detail::resolveThreadCount(threads, nv);
+  detail::parallelFor(nv, tv, [&](size_t begin, size_t end) {
+    std::vector<uint32_t> stamp(nv, UINT32_MAX);  // which vertex last visited a vertex
+    std::vector<uint32_t> ring;
+    std::vector<glm::dvec3> local;
+    for (size_t v = begin; v < end; ++v) {
+      if (!w.referenced(uint32_t(v))) continue;
+      // Neighbourhood: whole rings, breadth first.
+      ring.assign(1, uint32_t(v));
+      stamp[v] = uint32_t(v);
+      size_t ringBegin = 0;
+      for (int r = 0; r < kMaxRings; ++r) {
+        size_t ringEnd = ring.size();
+        for (size_t i = ringBegin; i < ringEnd; ++i) {
+          uint32_t a = ring[i];
+          for (uint32_t k = w.neighbourOffsets[a]; k < w.neighbourOffsets[a + 1]; ++k) {
+            uint32_t b = w.neighbours[k];
+            if (stamp[b] == uint32_t(v)) continue;
+            stamp[b] = uint32_t(v);
+            ring.push_back(b);
+          }
+        }
+        ringBegin = ringEnd;
+        if (r >= 1 && ring.size() - 1 >= kMinNeighbours) break;
+        if (ring.size() == ringEnd) break;  // nothing more to reach
+      }
+      const size_t count = ring.size() - 1;
+      if (count < 6) continue;
+      const glm::dvec3 n = w.normals[v], p0 = w.positions[v];
+      glm::dvec3 tu, tv2;
+      tangentFrame(n, tu, tv2);
+      local.clear();
+      double r2 = 0.0;
+      for (size_t i = 1; i < ring.size(); ++i) {
+        glm::dvec3 d = w.positions[ring[i]] - p0;
+        local.emplace_back(glm::dot(d, tu), glm::dot(d, tv2), glm::dot(d, n));
+        r2 += glm::dot(d, d);
+      }
+      const double h = std::sqrt(r2 / double(count));
+      if (!(h > 0.0) || !std::isfinite(h)) continue;
+      const int m = count >= 12 ? 9 : 5;
+      double A[81] = {}, b[9] = {};
+      for (const glm::dvec3& q : local) {
+        double x = q.x / h, y = q.y / h, z = q.z / h;
+        // Gaussian weight, σ = h/√8: measured on the tests of test_curvature_accuracy.cpp,
+        // σ = h gives 2–4× larger errors on irregular meshes, σ < h/√8 little more accuracy.
+        double wt = std::exp(-4.0 * (x * x + y * y + z * z));
+        double row[9] = {x, y, x * x, x * y, y * y, x * x * x, x * x * y, x * y * y, y * y * y};
+        for (int i = 0; i < m; ++i) {
+          b[i] += wt * row[i] * z;
+          for (int j = 0; j <= i; ++j) A[i * m + j] += wt * row[i] * row[j];
+        }
+      }
+      for (int i = 0; i < m; ++i)
+        for (int j = 0; j < i; ++j) A[j * m + i] = A[i * m + j];
+      if (!solveSpd(A, b, m)) continue;
+      // Height field z(x, y) in world units: z_x, z_y dimensionless, second derivatives / h.
+      const double px = b[0], py = b[1];
+      const double fxx = 2.0 * b[2] / h, fxy = b[3] / h, fyy = 2.0 * b[4] / h;
+      const double s = std::sqrt(1.0 + px * px + py * py);
+      // First fundamental form E F G, second L M N (normal (−px, −py, 1)/s, i.e. towards n);
+      // the shape operator with convex positive is −I⁻¹ II.
+      const double E = 1.0 + px * px, F = px * py, G = 1.0 + py * py;
+      const double L = fxx / s, M = fxy / s, N = fyy / s;
+      const double det = E * G - F * F;
+      const double w00 = -(G * L - F * M) / det, w01 = -(G * M - F * N) / det;
+      const double w10 = -(E * M - F * L) / det, w11 = -(E * N - F * M) / det;
+      const double mean = 0.5 * (w00 + w11);
+      const double disc = std::sqrt(std::max(0.0, 0.25 * (w00 - w11) * (w00 - w11) + w01 * w10));
+      const double k1 = mean + disc, k2 = mean - disc;
+      if (!std::isfinite(k1) || !std::isfinite(k2)) continue;
+      // Eigenvector of W for k1 in (x, y): (W − k1) e = 0.
+      double ex = w01, ey = k1 - w00;
+      double fx = k1 - w11, fy = w10;
+      if (fx * fx + fy * fy > ex * ex + ey * ey) {
+        ex = fx;
+        ey = fy;
+      }
+      glm::dvec3 d1 = ex * tu + ey * tv2;
+      double len = glm::length(d1);
+      d1 = len > 1e-300 && std::isfinite(len) ? d1 / len : tu;
+      out.k1[v] = k1;
+      out.k2[v] = k2;
+      out.d1[v] = d1;
+      out.d2[v] = glm::cross(n, d1);
+    }
+  });
+  return out;
+}
+
 Result<void> computeCurvatures(Mesh& mesh, const CurvatureOptions& options) {
   try {
     AR_TRY(repairMesh(mesh, options.repair));
     auto welded = buildWeldedMesh(mesh);
     if (!welded) return welded.error();
     const WeldedMesh& w = *welded;
-    WeldedCurvatures wc = estimateCurvatures(w, options.threads);
+    WeldedCurvatures wc = options.estimator == CurvatureEstimator::Quadric
+                              ? estimateJetCurvatures(w, options.threads)
+                              : estimateCurvatures(w, options.threads);
     if (wc.singularFaces)
       addWarning(mesh.report, std::to_string(wc.singularFaces) +
                                   " faces with a singular curvature fit (needle triangles) left out");

@@ -32,10 +32,23 @@
 
 namespace ar {
 
+/// Which estimator computeCurvatures() runs.
+enum class CurvatureEstimator {
+  /// Rusinkiewicz 2004 per-face tensors (the paper's default, described above; the GPU
+  /// passes of engine/anim/gpu_curvature.hpp compute the same).
+  Rusinkiewicz,
+  /// Per-vertex jet fit (estimateJetCurvatures()): a cubic height field over an adaptive
+  /// neighbourhood (the 2-ring, grown to 3 or 4 rings while it has fewer than 12 vertices) in
+  /// the vertex's tangent frame, curvatures from the fitted Weingarten map. Markedly more
+  /// accurate on irregular triangulations (docs/OBJECT_SPACE.md, "Accuracy"); CPU only.
+  Quadric,
+};
+
 /// Options of computeCurvatures().
 struct CurvatureOptions {
   unsigned threads = 0;        ///< worker threads; 0 = the hardware concurrency
   RepairOptions repair{};      ///< passed to repairMesh(), which runs first
+  CurvatureEstimator estimator = CurvatureEstimator::Rusinkiewicz;
 };
 
 /// Repairs `mesh` (repairMesh()), then fills k1, k2, d1, d2 for every vertex, plus
@@ -57,6 +70,19 @@ struct WeldedCurvatures {
   uint32_t singularFaces = 0;  ///< faces left out because their fit was singular
 };
 WeldedCurvatures estimateCurvatures(const WeldedMesh& welded, unsigned threads);
+
+/// The jet-fit estimator (CurvatureEstimator::Quadric) on a welded topology. Per welded
+/// vertex with normal n and tangent frame (u, v): the welded positions of its neighbourhood
+/// (breadth-first over edges: 2 rings, then more rings up to 4 while fewer than 12
+/// neighbours) are written as (x, y, z) in that frame and
+/// z = c1 x + c2 y + c3 x² + c4 xy + c5 y² + c6 x³ + c7 x²y + c8 xy² + c9 y³
+/// (through the vertex) is fitted by least squares, weighted exp(−d²/2σ²) by distance d
+/// with σ = h/√8, h the neighbourhood's RMS radius; with fewer than 12 neighbours the cubic terms are left out,
+/// with fewer than 6 (or a singular system) the vertex keeps its estimateCurvatures() value.
+/// The Weingarten map W = I⁻¹ II of the fitted height field at the vertex gives k1 ≥ k2
+/// (sign: convex positive, as estimateCurvatures()) and d1, its eigenvector, projected onto
+/// the tangent plane of n; d2 = n × d1. `area` is estimateCurvatures()'s.
+WeldedCurvatures estimateJetCurvatures(const WeldedMesh& welded, unsigned threads);
 
 /// Meyer et al. 2003 mixed Voronoi area of each corner of triangle (a, b, c), in that order.
 glm::dvec3 mixedVoronoiAreas(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c);

@@ -29,6 +29,7 @@ Result<void> prepareMesh(Mesh& mesh, const PrepareOptions& options) {
   CurvatureOptions co;
   co.threads = options.threads;
   co.repair = options.load.repair;
+  co.estimator = options.estimator;
   AR_TRY(computeCurvatures(mesh, co));
   if (options.multiScaleLevels > 0) AR_TRY(computeMultiScaleNormals(mesh, options.multiScaleLevels, options.threads));
   return validateMesh(mesh);

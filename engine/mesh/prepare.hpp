@@ -6,6 +6,7 @@
 #include <string>
 
 #include "engine/core/result.hpp"
+#include "engine/mesh/curvature.hpp"
 #include "engine/mesh/mesh.hpp"
 #include "engine/mesh/mesh_io.hpp"
 
@@ -16,6 +17,9 @@ struct PrepareOptions {
   LoadOptions load{};
   unsigned threads = 0;          ///< 0 = the hardware concurrency
   int multiScaleLevels = 0;      ///< N of SPEC.md section 10; 0 = no multi-scale normals
+  /// Curvature estimator (curvature.hpp): Rusinkiewicz 2004, the paper's and the GPU passes'
+  /// estimator, by default; Quadric for the jet fit, more accurate on irregular meshes.
+  CurvatureEstimator estimator = CurvatureEstimator::Rusinkiewicz;
 };
 
 /// loadMesh() + computeCurvatures() (+ computeMultiScaleNormals() when levels > 0), then

@@ -173,7 +173,7 @@ Mesh openCylinder(double r, double height, int segments, int rows, const ShapeOp
     double phi = 2 * kPi * u;
     n = glm::dvec3(std::cos(phi), std::sin(phi), 0);
     p = glm::dvec3(r * n.x, r * n.y, height * v);
-  }, ShapeOptions{o.jitter, o.randomDiagonals, true, o.seed});
+  }, ShapeOptions{o.jitter, o.randomDiagonals, true, o.seed, 0.0});
   if (!o.analyticNormals) m.normals.clear();
   m.name = "cylinder";
   return m;
@@ -181,10 +181,10 @@ Mesh openCylinder(double r, double height, int segments, int rows, const ShapeOp
 
 Mesh torus(double R, double r, int segmentsU, int segmentsV, const ShapeOptions& o) {
   Mesh m = paramGrid(segmentsU, segmentsV, true, true, [&](double u, double v, glm::dvec3& p, glm::dvec3& n) {
-    double phi = 2 * kPi * u, th = 2 * kPi * v;
+    double phi = 2 * kPi * u + o.warp * std::sin(2 * kPi * u), th = 2 * kPi * v;
     n = glm::dvec3(std::cos(th) * std::cos(phi), std::cos(th) * std::sin(phi), std::sin(th));
     p = glm::dvec3(R * std::cos(phi), R * std::sin(phi), 0) + r * n;
-  }, ShapeOptions{o.jitter, o.randomDiagonals, true, o.seed});
+  }, ShapeOptions{o.jitter, o.randomDiagonals, true, o.seed, 0.0});
   if (!o.analyticNormals) m.normals.clear();
   m.name = "torus";
   return m;
@@ -208,7 +208,7 @@ Mesh saddlePatch(double h, int n, const ShapeOptions& o) {
     double x = -h + 2 * h * u, y = -h + 2 * h * v;
     p = glm::dvec3(x, y, 0.5 * (x * x - y * y));
     nn = glm::dvec3(-x, y, 1.0);
-  }, ShapeOptions{o.jitter, o.randomDiagonals, true, o.seed});
+  }, ShapeOptions{o.jitter, o.randomDiagonals, true, o.seed, 0.0});
   if (!o.analyticNormals) m.normals.clear();
   m.name = "saddle";
   return m;
@@ -218,7 +218,7 @@ Mesh planeGrid(double h, int n, const ShapeOptions& o) {
   Mesh m = paramGrid(n, n, false, false, [&](double u, double v, glm::dvec3& p, glm::dvec3& nn) {
     p = glm::dvec3(-h + 2 * h * u, -h + 2 * h * v, 0);
     nn = glm::dvec3(0, 0, 1);
-  }, ShapeOptions{o.jitter, o.randomDiagonals, true, o.seed});
+  }, ShapeOptions{o.jitter, o.randomDiagonals, true, o.seed, 0.0});
   if (!o.analyticNormals) m.normals.clear();
   m.name = "plane";
   return m;

@@ -21,6 +21,9 @@ struct ShapeOptions {
   bool randomDiagonals = false; ///< split each grid quad along a random diagonal
   bool analyticNormals = false; ///< supply exact normals (else leave them for repairMesh to compute)
   uint32_t seed = 1;            ///< for jitter and diagonals
+  /// Torus only: mixed density around the z axis, φ = 2π(u + warp·sin(2πu)/(2π)), so cells
+  /// are (1 + warp)/(1 − warp) times longer on one side than on the other (0 ≤ warp < 1).
+  double warp = 0.0;
 };
 
 /// Exact principal curvatures at a surface point.
