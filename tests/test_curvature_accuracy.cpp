@@ -31,11 +31,12 @@ using Exact = std::function<Principal(const glm::dvec3&)>;
 
 struct Case {
   std::string name;
-  Mesh mesh;
+  Mesh mesh;          ///< no normals: repairMesh computes them (angle-weighted)
+  Mesh exactNormals;  ///< the same mesh with the surface's exact normals supplied
   Exact exact;
 };
 
-struct Error {
+struct Accuracy {
   double rms = 0.0, max = 0.0;
 };
 
@@ -56,7 +57,7 @@ std::vector<glm::dvec3> maxNormals(const WeldedMesh& w) {
   return n;
 }
 
-Error measure(const WeldedMesh& w, const WeldedCurvatures& c, const Exact& exact) {
+Accuracy measure(const WeldedMesh& w, const WeldedCurvatures& c, const Exact& exact) {
   double kmax = 0.0, sum = 0.0, emax = 0.0;
   size_t count = 0;
   for (size_t v = 0; v < w.vertexCount(); ++v) {
@@ -76,28 +77,37 @@ std::vector<Case> cases() {
   const double a = 1.5, b = 1.0, c = 0.6;
   Exact ell = [=](const glm::dvec3& p) { return ellipsoidCurvature(a, b, c, p); };
   auto tor = [](double R, double r) { return Exact([=](const glm::dvec3& p) { return torusCurvature(R, r, p); }); };
-  ShapeOptions irregular;
-  irregular.jitter = 0.6;  // ±30% of a cell
+  using Make = std::function<Mesh(const ShapeOptions&)>;
+  auto add = [&](const std::string& name, const Make& make, ShapeOptions o, const Exact& exact) {
+    ShapeOptions exactNormals = o;
+    exactNormals.analyticNormals = true;
+    out.push_back({name, make(o), make(exactNormals), exact});
+  };
+  ShapeOptions regular, jit, irregular, mixed;
+  jit.jitter = 0.6;  // ±30% of a cell (of an edge on the icosphere)
+  irregular.jitter = 0.6;
   irregular.randomDiagonals = true;
-  out.push_back({"ellipsoid 1.5x1x0.6, icosphere s=5", ellipsoid(a, b, c, 5), ell});
-  ShapeOptions jit;
-  jit.jitter = 0.6;
-  out.push_back({"ellipsoid, jittered icosphere (30% edge)", ellipsoid(a, b, c, 5, jit), ell});
-  out.push_back({"torus 1/0.3 160x64, jitter 30% + diagonals", torus(1.0, 0.3, 160, 64, irregular), tor(1.0, 0.3)});
-  out.push_back({"fat torus 1/0.8 128x80, regular", torus(1.0, 0.8, 128, 80), tor(1.0, 0.8)});
-  out.push_back({"torus 1/0.3 320x32 anisotropic (~3:1), irreg.", torus(1.0, 0.3, 320, 32, irregular), tor(1.0, 0.3)});
-  ShapeOptions mixed = irregular;
-  mixed.warp = 0.6;  // cells 4x longer on one side
-  out.push_back({"torus 1/0.3 160x64, mixed density 4:1, irreg.", torus(1.0, 0.3, 160, 64, mixed), tor(1.0, 0.3)});
-  ShapeOptions fat = irregular;
-  out.push_back({"fat torus 1/0.8 128x80, jitter + diagonals", torus(1.0, 0.8, 128, 80, fat), tor(1.0, 0.8)});
+  mixed = irregular;
+  mixed.warp = 0.6;  // cells 4× longer on one side of the torus than on the other
+  add("ellipsoid 1.5x1x0.6, icosphere s=5", [=](const ShapeOptions& o) { return ellipsoid(a, b, c, 5, o); }, regular, ell);
+  add("ellipsoid, jittered icosphere (30% edge)", [=](const ShapeOptions& o) { return ellipsoid(a, b, c, 5, o); }, jit, ell);
+  add("torus 1/0.3 160x64, jitter 30% + diagonals", [](const ShapeOptions& o) { return torus(1.0, 0.3, 160, 64, o); },
+      irregular, tor(1.0, 0.3));
+  add("fat torus 1/0.8 128x80, regular", [](const ShapeOptions& o) { return torus(1.0, 0.8, 128, 80, o); }, regular,
+      tor(1.0, 0.8));
+  add("torus 1/0.3 320x32 anisotropic (~3:1), irreg.", [](const ShapeOptions& o) { return torus(1.0, 0.3, 320, 32, o); },
+      irregular, tor(1.0, 0.3));
+  add("torus 1/0.3 160x64, mixed density 4:1, irreg.", [](const ShapeOptions& o) { return torus(1.0, 0.3, 160, 64, o); },
+      mixed, tor(1.0, 0.3));
+  add("fat torus 1/0.8 128x80, jitter + diagonals", [](const ShapeOptions& o) { return torus(1.0, 0.8, 128, 80, o); },
+      irregular, tor(1.0, 0.8));
   return out;
 }
 
 struct Row {
   std::string name;
   size_t vertices = 0;
-  Error rus, rusMax, jet;
+  Accuracy rus, rusMax, rusExact, rusJet, jet;
 };
 
 std::vector<Row> table() {
@@ -116,6 +126,13 @@ std::vector<Row> table() {
     WeldedMesh wm = *w;
     wm.normals = maxNormals(wm);
     row.rusMax = measure(wm, estimateCurvatures(wm, 0), cs.exact);
+    wm.normals = estimateJetNormals(*w, 0);
+    row.rusJet = measure(wm, estimateCurvatures(wm, 0), cs.exact);
+    auto re = repairMesh(cs.exactNormals);
+    EXPECT_TRUE(re) << re.error().describe();
+    auto we = buildWeldedMesh(cs.exactNormals);
+    EXPECT_TRUE(we) << we.error().describe();
+    if (we) row.rusExact = measure(*we, estimateCurvatures(*we, 0), cs.exact);
     rows.push_back(row);
   }
   return rows;
@@ -126,12 +143,16 @@ std::vector<Row> table() {
 TEST(CurvatureAccuracy, TablePerEstimator) {
   std::vector<Row> rows = table();
   ASSERT_EQ(rows.size(), 7u);
-  std::printf("| mesh | vertices | rusinkiewicz (default) | rusinkiewicz, Max 1999 normals | quadric (jet) |\n");
-  std::printf("| --- | --- | --- | --- | --- |\n");
+  std::printf("| mesh | vertices | rusinkiewicz (default) | rusinkiewicz, Max 1999 normals | rusinkiewicz, exact normals | rusinkiewicz, jet normals | quadric (jet) |\n");
+  std::printf("| --- | --- | --- | --- | --- | --- | --- |\n");
+  auto cell = [](const Accuracy& e) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%.2f%% / %.2f%%", 100 * e.rms, 100 * e.max);
+    return std::string(buf);
+  };
   for (const Row& r : rows)
-    std::printf("| %s | %zu | %.2f%% / %.2f%% | %.2f%% / %.2f%% | %.2f%% / %.2f%% |\n", r.name.c_str(), r.vertices,
-                100 * r.rus.rms, 100 * r.rus.max, 100 * r.rusMax.rms, 100 * r.rusMax.max, 100 * r.jet.rms,
-                100 * r.jet.max);
+    std::printf("| %s | %zu | %s | %s | %s | %s | %s |\n", r.name.c_str(), r.vertices, cell(r.rus).c_str(),
+                cell(r.rusMax).c_str(), cell(r.rusExact).c_str(), cell(r.rusJet).c_str(), cell(r.jet).c_str());
   std::fflush(stdout);
 }
 
@@ -167,6 +188,14 @@ TEST(CurvatureAccuracy, QuadricMeetsTheTargetsAndRusinkiewiczDoesNotRegress) {
   // angle-weighted normals, as trimesh2 shows, but still far from the target.
   EXPECT_LT(tor.rusMax.rms, tor.rus.rms);
   EXPECT_GT(tor.rusMax.max, 0.05);
+  // The vertex normals are what costs Rusinkiewicz's estimator its accuracy on irregular
+  // meshes: started from exact normals, or from the jet fit's normals (as good), it is within
+  // 1% RMS on every irregular mesh here.
+  for (const Row* r : {&ellJit, &tor, &mixed, &fatJit}) {
+    EXPECT_LE(r->rusExact.rms, 0.01) << r->name;
+    EXPECT_LE(r->rusJet.rms, 0.01) << r->name;
+    EXPECT_LE(r->rusJet.rms, r->rusExact.rms * 1.3) << r->name;
+  }
 }
 
 // computeCurvatures() with the quadric estimator: the same guarantees as the default

@@ -121,6 +121,42 @@ TEST_F(ToolTest, WritesPlyMatchingTheLibrary) {
   }
 }
 
+// --estimator quadric: the jet-fit values of the library, bit-identical; refused where the
+// per-frame estimators (Rusinkiewicz only) would run; an unknown estimator is a usage error.
+TEST_F(ToolTest, QuadricEstimatorMatchesTheLibrary) {
+  test::ShapeOptions irregular;
+  irregular.jitter = 0.6;
+  irregular.randomDiagonals = true;
+  write("torus.obj", objOf(test::torus(1.0, 0.4, 48, 24, irregular)));
+  ToolRun r = runTool(q(file("torus.obj")) + " -o " + q(file("k.ply")) + " --estimator quadric --directions", dir);
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("estimator: quadric"), std::string::npos) << r.out;
+  test::PlyFile ply;
+  std::string err;
+  ASSERT_TRUE(test::readCurvaturePly(file("k.ply"), ply, err)) << err;
+  auto m = loadMesh(file("torus.obj"));
+  ASSERT_TRUE(m);
+  CurvatureOptions o;
+  o.estimator = CurvatureEstimator::Quadric;
+  ASSERT_TRUE(computeCurvatures(*m, o));
+  ASSERT_EQ(ply.vertices.size(), m->vertexCount());
+  for (size_t v = 0; v < m->vertexCount(); ++v) {
+    ASSERT_EQ(ply.vertices[v][6], m->k1[v]) << v;
+    ASSERT_EQ(ply.vertices[v][7], m->k2[v]) << v;
+  }
+  const std::string glb = std::string(AR_SHARED_DATA_DIR) + "/gltf/bulge_morph.glb";
+  for (const std::string& bad : {q(glb) + " --time 0.5 --estimator quadric",
+                                 q(file("torus.obj")) + " --device gpu --estimator quadric"}) {
+    r = runTool(bad + " -o " + q(file("bad.ply")), dir);
+    EXPECT_EQ(r.status, 1) << bad;
+    EXPECT_NE(r.err.find("--estimator quadric"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(file("bad.ply"))) << bad;
+  }
+  r = runTool(q(file("torus.obj")) + " --estimator jet -o " + q(file("bad.ply")), dir);
+  EXPECT_NE(r.status, 0);
+  EXPECT_FALSE(fs::exists(file("bad.ply")));
+}
+
 TEST_F(ToolTest, BadInputFailsCleanlyWithoutOutput) {
   write("garbage.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n");
   write("flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");

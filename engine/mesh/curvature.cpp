@@ -223,75 +223,106 @@ bool solveSpd(double* A, double* b, int n) {
 
 } // namespace
 
+namespace {
+
+// The jet fit at one welded vertex (estimateJetCurvatures()): in the vertex's frame (tu, tv,
+// n), the height field's gradient (px, py) and second derivatives (fxx, fxy, fyy).
+struct JetFit {
+  glm::dvec3 tu, tv, n;
+  double px = 0, py = 0, fxx = 0, fxy = 0, fyy = 0;
+};
+
+class JetFitter {
+ public:
+  explicit JetFitter(const WeldedMesh& w) : w_(w), stamp_(w.vertexCount(), UINT32_MAX) {}
+
+  bool fit(uint32_t v, JetFit& out) {
+    constexpr size_t kMinNeighbours = 12;
+    constexpr int kMaxRings = 4;
+    if (!w_.referenced(v)) return false;
+    // Neighbourhood: whole rings, breadth first.
+    ring_.assign(1, v);
+    stamp_[v] = v;
+    size_t ringBegin = 0;
+    for (int r = 0; r < kMaxRings; ++r) {
+      size_t ringEnd = ring_.size();
+      for (size_t i = ringBegin; i < ringEnd; ++i) {
+        uint32_t a = ring_[i];
+        for (uint32_t k = w_.neighbourOffsets[a]; k < w_.neighbourOffsets[a + 1]; ++k) {
+          uint32_t b = w_.neighbours[k];
+          if (stamp_[b] == v) continue;
+          stamp_[b] = v;
+          ring_.push_back(b);
+        }
+      }
+      ringBegin = ringEnd;
+      if (r >= 1 && ring_.size() - 1 >= kMinNeighbours) break;
+      if (ring_.size() == ringEnd) break;  // nothing more to reach
+    }
+    const size_t count = ring_.size() - 1;
+    if (count < 6) return false;
+    out.n = w_.normals[v];
+    const glm::dvec3 p0 = w_.positions[v];
+    tangentFrame(out.n, out.tu, out.tv);
+    local_.clear();
+    double r2 = 0.0;
+    for (size_t i = 1; i < ring_.size(); ++i) {
+      glm::dvec3 d = w_.positions[ring_[i]] - p0;
+      local_.emplace_back(glm::dot(d, out.tu), glm::dot(d, out.tv), glm::dot(d, out.n));
+      r2 += glm::dot(d, d);
+    }
+    const double h = std::sqrt(r2 / double(count));
+    if (!(h > 0.0) || !std::isfinite(h)) return false;
+    const int m = count >= 12 ? 9 : 5;
+    double A[81] = {}, b[9] = {};
+    for (const glm::dvec3& q : local_) {
+      double x = q.x / h, y = q.y / h, z = q.z / h;
+      // Gaussian weight, σ = h/√8: measured on the tests of test_curvature_accuracy.cpp,
+      // σ = h gives 2–4× larger errors on irregular meshes, σ < h/√8 little more accuracy.
+      double wt = std::exp(-4.0 * (x * x + y * y + z * z));
+      double row[9] = {x, y, x * x, x * y, y * y, x * x * x, x * x * y, x * y * y, y * y * y};
+      for (int i = 0; i < m; ++i) {
+        b[i] += wt * row[i] * z;
+        for (int j = 0; j <= i; ++j) A[i * m + j] += wt * row[i] * row[j];
+      }
+    }
+    for (int i = 0; i < m; ++i)
+      for (int j = 0; j < i; ++j) A[j * m + i] = A[i * m + j];
+    if (!solveSpd(A, b, m)) return false;
+    // Height field z(x, y) in world units: z_x, z_y dimensionless, second derivatives / h.
+    out.px = b[0];
+    out.py = b[1];
+    out.fxx = 2.0 * b[2] / h;
+    out.fxy = b[3] / h;
+    out.fyy = 2.0 * b[4] / h;
+    return std::isfinite(out.px) && std::isfinite(out.py) && std::isfinite(out.fxx) && std::isfinite(out.fxy) &&
+           std::isfinite(out.fyy);
+  }
+
+ private:
+  const WeldedMesh& w_;
+  std::vector<uint32_t> stamp_;  // which vertex last visited a vertex
+  std::vector<uint32_t> ring_;
+  std::vector<glm::dvec3> local_;
+};
+
+} // namespace
+
 WeldedCurvatures estimateJetCurvatures(const WeldedMesh& w, unsigned threads) {
   WeldedCurvatures out = estimateCurvatures(w, threads);  // fallback values and the areas
   const size_t nv = w.vertexCount();
-  constexpr size_t kMinNeighbours = 12;
-  constexpr int kMaxRings = 4;
   unsigned tv = detail::resolveThreadCount(threads, nv);
   detail::parallelFor(nv, tv, [&](size_t begin, size_t end) {
-    std::vector<uint32_t> stamp(nv, UINT32_MAX);  // which vertex last visited a vertex
-    std::vector<uint32_t> ring;
-    std::vector<glm::dvec3> local;
+    JetFitter fitter(w);
+    JetFit j;
     for (size_t v = begin; v < end; ++v) {
-      if (!w.referenced(uint32_t(v))) continue;
-      // Neighbourhood: whole rings, breadth first.
-      ring.assign(1, uint32_t(v));
-      stamp[v] = uint32_t(v);
-      size_t ringBegin = 0;
-      for (int r = 0; r < kMaxRings; ++r) {
-        size_t ringEnd = ring.size();
-        for (size_t i = ringBegin; i < ringEnd; ++i) {
-          uint32_t a = ring[i];
-          for (uint32_t k = w.neighbourOffsets[a]; k < w.neighbourOffsets[a + 1]; ++k) {
-            uint32_t b = w.neighbours[k];
-            if (stamp[b] == uint32_t(v)) continue;
-            stamp[b] = uint32_t(v);
-            ring.push_back(b);
-          }
-        }
-        ringBegin = ringEnd;
-        if (r >= 1 && ring.size() - 1 >= kMinNeighbours) break;
-        if (ring.size() == ringEnd) break;  // nothing more to reach
-      }
-      const size_t count = ring.size() - 1;
-      if (count < 6) continue;
-      const glm::dvec3 n = w.normals[v], p0 = w.positions[v];
-      glm::dvec3 tu, tv2;
-      tangentFrame(n, tu, tv2);
-      local.clear();
-      double r2 = 0.0;
-      for (size_t i = 1; i < ring.size(); ++i) {
-        glm::dvec3 d = w.positions[ring[i]] - p0;
-        local.emplace_back(glm::dot(d, tu), glm::dot(d, tv2), glm::dot(d, n));
-        r2 += glm::dot(d, d);
-      }
-      const double h = std::sqrt(r2 / double(count));
-      if (!(h > 0.0) || !std::isfinite(h)) continue;
-      const int m = count >= 12 ? 9 : 5;
-      double A[81] = {}, b[9] = {};
-      for (const glm::dvec3& q : local) {
-        double x = q.x / h, y = q.y / h, z = q.z / h;
-        // Gaussian weight, σ = h/√8: measured on the tests of test_curvature_accuracy.cpp,
-        // σ = h gives 2–4× larger errors on irregular meshes, σ < h/√8 little more accuracy.
-        double wt = std::exp(-4.0 * (x * x + y * y + z * z));
-        double row[9] = {x, y, x * x, x * y, y * y, x * x * x, x * x * y, x * y * y, y * y * y};
-        for (int i = 0; i < m; ++i) {
-          b[i] += wt * row[i] * z;
-          for (int j = 0; j <= i; ++j) A[i * m + j] += wt * row[i] * row[j];
-        }
-      }
-      for (int i = 0; i < m; ++i)
-        for (int j = 0; j < i; ++j) A[j * m + i] = A[i * m + j];
-      if (!solveSpd(A, b, m)) continue;
-      // Height field z(x, y) in world units: z_x, z_y dimensionless, second derivatives / h.
-      const double px = b[0], py = b[1];
-      const double fxx = 2.0 * b[2] / h, fxy = b[3] / h, fyy = 2.0 * b[4] / h;
+      if (!fitter.fit(uint32_t(v), j)) continue;
+      const double px = j.px, py = j.py;
       const double s = std::sqrt(1.0 + px * px + py * py);
       // First fundamental form E F G, second L M N (normal (−px, −py, 1)/s, i.e. towards n);
       // the shape operator with convex positive is −I⁻¹ II.
       const double E = 1.0 + px * px, F = px * py, G = 1.0 + py * py;
-      const double L = fxx / s, M = fxy / s, N = fyy / s;
+      const double L = j.fxx / s, M = j.fxy / s, N = j.fyy / s;
       const double det = E * G - F * F;
       const double w00 = -(G * L - F * M) / det, w01 = -(G * M - F * N) / det;
       const double w10 = -(E * M - F * L) / det, w11 = -(E * N - F * M) / det;
@@ -306,13 +337,29 @@ WeldedCurvatures estimateJetCurvatures(const WeldedMesh& w, unsigned threads) {
         ex = fx;
         ey = fy;
       }
-      glm::dvec3 d1 = ex * tu + ey * tv2;
+      glm::dvec3 d1 = ex * j.tu + ey * j.tv;
       double len = glm::length(d1);
-      d1 = len > 1e-300 && std::isfinite(len) ? d1 / len : tu;
+      d1 = len > 1e-300 && std::isfinite(len) ? d1 / len : j.tu;
       out.k1[v] = k1;
       out.k2[v] = k2;
       out.d1[v] = d1;
-      out.d2[v] = glm::cross(n, d1);
+      out.d2[v] = glm::cross(j.n, d1);
+    }
+  });
+  return out;
+}
+
+std::vector<glm::dvec3> estimateJetNormals(const WeldedMesh& w, unsigned threads) {
+  std::vector<glm::dvec3> out = w.normals;
+  const size_t nv = w.vertexCount();
+  unsigned tv = detail::resolveThreadCount(threads, nv);
+  detail::parallelFor(nv, tv, [&](size_t begin, size_t end) {
+    JetFitter fitter(w);
+    JetFit j;
+    for (size_t v = begin; v < end; ++v) {
+      if (!fitter.fit(uint32_t(v), j)) continue;
+      glm::dvec3 n = glm::normalize(j.n - j.px * j.tu - j.py * j.tv);
+      if (std::isfinite(n.x) && std::isfinite(n.y) && std::isfinite(n.z)) out[v] = n;
     }
   });
   return out;

@@ -84,6 +84,11 @@ WeldedCurvatures estimateCurvatures(const WeldedMesh& welded, unsigned threads);
 /// the tangent plane of n; d2 = n × d1. `area` is estimateCurvatures()'s.
 WeldedCurvatures estimateJetCurvatures(const WeldedMesh& welded, unsigned threads);
 
+/// The unit normals of the same jet fits, (−c1, −c2, 1) in the vertex frame; a vertex
+/// without a fit keeps its welded normal. For experiments (the accuracy table measures
+/// Rusinkiewicz's estimator started from them); no option uses them.
+std::vector<glm::dvec3> estimateJetNormals(const WeldedMesh& welded, unsigned threads);
+
 /// Meyer et al. 2003 mixed Voronoi area of each corner of triangle (a, b, c), in that order.
 glm::dvec3 mixedVoronoiAreas(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c);
 
