@@ -277,9 +277,10 @@ class JetFitter {
     double A[81] = {}, b[9] = {};
     for (const glm::dvec3& q : local_) {
       double x = q.x / h, y = q.y / h, z = q.z / h;
-      // Gaussian weight, σ = h/√8: measured on the tests of test_curvature_accuracy.cpp,
-      // σ = h gives 2–4× larger errors on irregular meshes, σ < h/√8 little more accuracy.
-      double wt = std::exp(-4.0 * (x * x + y * y + z * z));
+      // Gaussian weight, σ = h/2. Measured (test_curvature_accuracy.cpp, docs/OBJECT_SPACE.md):
+      // σ = h/√2 is up to 2× less accurate on clean irregular meshes, σ = h/√8 more accurate
+      // there (anisotropic torus 6% max instead of 9%) but 1.5× more sensitive to noise.
+      double wt = std::exp(-2.0 * (x * x + y * y + z * z));
       double row[9] = {x, y, x * x, x * y, y * y, x * x * x, x * x * y, x * y * y, y * y * y};
       for (int i = 0; i < m; ++i) {
         b[i] += wt * row[i] * z;

@@ -77,7 +77,7 @@ WeldedCurvatures estimateCurvatures(const WeldedMesh& welded, unsigned threads);
 /// neighbours) are written as (x, y, z) in that frame and
 /// z = c1 x + c2 y + c3 x² + c4 xy + c5 y² + c6 x³ + c7 x²y + c8 xy² + c9 y³
 /// (through the vertex) is fitted by least squares, weighted exp(−d²/2σ²) by distance d
-/// with σ = h/√8, h the neighbourhood's RMS radius; with fewer than 12 neighbours the cubic terms are left out,
+/// with σ = h/2, h the neighbourhood's RMS radius; with fewer than 12 neighbours the cubic terms are left out,
 /// with fewer than 6 (or a singular system) the vertex keeps its estimateCurvatures() value.
 /// The Weingarten map W = I⁻¹ II of the fitted height field at the vertex gives k1 ≥ k2
 /// (sign: convex positive, as estimateCurvatures()) and d1, its eigenvector, projected onto
