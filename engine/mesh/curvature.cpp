@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
-#include <vector>
 #include <new>
 #include <system_error>
+#include <vector>
 
 #include "engine/mesh/parallel.hpp"
 
@@ -220,10 +220,6 @@ bool solveSpd(double* A, double* b, int n) {
   }
   return true;
 }
-
-} // namespace
-
-namespace {
 
 // The jet fit at one welded vertex (estimateJetCurvatures()): in the vertex's frame (tu, tv,
 // n), the height field's gradient (px, py) and second derivatives (fxx, fxy, fyy).
