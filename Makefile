@@ -2,7 +2,7 @@
 BUILD ?= build
 JOBS ?= $(shell nproc)
 
-.PHONY: demo figures test test-sanitize build build-sanitize deps clean
+.PHONY: demo figures test test-sanitize test-sanitize-loaders build build-sanitize deps clean
 
 deps:
 	bash scripts/install-deps.sh
@@ -18,20 +18,28 @@ demo: build
 figures: build
 	bash scripts/figures.sh $(BUILD) docs/figures ../shared/data
 
-# The whole suite, then (SANITIZE=1, the default) the loaders, the graph and the tools again
-# under ASan + UBSan (see test-sanitize); SANITIZE=0 skips the second part.
+# The whole suite, then (SANITIZE=1, the default) every loader again under ASan + UBSan: the
+# loader mutation and regression tests built from the loader sources alone
+# (tests/fuzz/CMakeLists.txt, build-sanitize-loaders/). SANITIZE=0 skips that part;
+# `make test-sanitize` runs the whole suite, graph and tools included, under the sanitizers.
 SANITIZE ?= 1
 SANITIZE_BUILD ?= build-sanitize
-SANITIZE_SUBSET ?= -R '$(shell cat tests/sanitize_subset.txt 2>/dev/null)'
+SANITIZE_FLAGS = -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
 test: build
 	cd $(BUILD) && ctest --output-on-failure -j $(JOBS)
 ifeq ($(SANITIZE),1)
-	$(MAKE) test-sanitize SANITIZE_TESTS="$(SANITIZE_SUBSET)"
+	$(MAKE) test-sanitize-loaders
 endif
+
+test-sanitize-loaders: deps
+	cmake -S tests/fuzz -B build-sanitize-loaders -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAR_FUZZ_PERSISTENT=OFF \
+	  -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
+	cmake --build build-sanitize-loaders -j $(JOBS) --target ar_loader_tests
+	$(SANITIZER_ENV) build-sanitize-loaders/ar_loader_tests
 
 # Everything built with -fsanitize=address,undefined (AR_SANITIZE): a report aborts the
 # process and fails its test; leaks only suppressed inside the loader and Mesa (cmake/lsan.supp).
-# SANITIZE_TESTS="" runs the whole suite; make test passes the CI subset.
+# SANITIZE_TESTS="-R regex" runs a part of it.
 SANITIZE_TESTS ?=
 # The tests' executables and the tools they run (no benchmarks, no shared library: the
 # package tests stay in the normal build).
@@ -47,4 +55,4 @@ test-sanitize: build-sanitize
 	cd $(SANITIZE_BUILD) && $(SANITIZER_ENV) ctest --output-on-failure -j $(JOBS) $(SANITIZE_TESTS)
 
 clean:
-	rm -rf $(BUILD) $(SANITIZE_BUILD) out
+	rm -rf $(BUILD) $(SANITIZE_BUILD) build-sanitize-loaders out

@@ -40,3 +40,14 @@ if(NOT AR_FUZZ_PERSISTENT)
 endif()
 add_executable(ar_fuzz_seeds write_seeds.cpp)
 target_link_libraries(ar_fuzz_seeds PRIVATE ar_loaders)
+
+# The loader mutation and regression tests (tests/test_loader_mutation.cpp) on these sources
+# alone: `make test` builds them with ASan + UBSan (build-sanitize-loaders/) and runs them after
+# the normal suite, a sanitizer pass over every loader in a minute or two of build.
+find_package(GTest QUIET)
+if(GTest_FOUND)
+  add_executable(ar_loader_tests ${AR_ROOT}/tests/test_loader_mutation.cpp)
+  target_link_libraries(ar_loader_tests PRIVATE ar_loaders GTest::gtest GTest::gtest_main)
+  target_compile_definitions(ar_loader_tests PRIVATE AR_TEST_DATA_DIR="${AR_ROOT}/tests/data"
+                                                     AR_SHARED_DATA_DIR="${AR_ROOT}/../shared/data")
+endif()
