@@ -107,10 +107,19 @@ TEST(ArDumpFaults, SigkillAtAnyPointLeavesCompleteFramesAndResumeFinishesTheJob)
   const auto expected = filesOf(ref);
   ASSERT_EQ(expected.size(), 30u);
 
-  // Kill runs at spread-out moments (measured from the start: set-up, first frames, middle).
-  const int delaysMs[] = {150, 400, 700, 900, 1100, 1300, 1600, 2000};
+  // Kill runs at moments spread over a run: once during set-up, then each run just after it
+  // completes one more frame, plus a delay that varies (inside the next frame's rendering or
+  // its writing). Driven by progress, not by wall time, so a faster machine kills as often.
+  auto exrCount = [&] {
+    size_t n = 0;
+    if (fs::exists(dir))
+      for (const auto& e : fs::directory_iterator(dir)) n += e.path().extension() == ".exr";
+    return n;
+  };
+  const int extraMs[] = {0, 3, 10, 25, 1, 40, 6, 15, 0, 60};
   int killed = 0;
-  for (int delay : delaysMs) {
+  for (int round = 0; round < 10 && exrCount() < 10; ++round) {
+    const size_t before = exrCount();
     const pid_t pid = ::fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
@@ -119,14 +128,21 @@ TEST(ArDumpFaults, SigkillAtAnyPointLeavesCompleteFramesAndResumeFinishesTheJob)
       ::execl("/bin/sh", "sh", "-c", cmd.c_str(), static_cast<char*>(nullptr));
       ::_exit(127);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(delay));
     int status = 0;
-    if (::waitpid(pid, &status, WNOHANG) == 0) {
+    bool exited = false;
+    if (round == 0) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));  // during set-up
+    } else {
+      while (!(exited = ::waitpid(pid, &status, WNOHANG) == pid) && exrCount() == before)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      std::this_thread::sleep_for(std::chrono::milliseconds(extraMs[round]));
+    }
+    if (!exited && ::waitpid(pid, &status, WNOHANG) == 0) {
       ::kill(pid, SIGKILL);
       ::waitpid(pid, &status, 0);
       ++killed;
     }
-    if (fs::exists(dir)) expectOnlyCompleteFrames(dir, "after a kill at " + std::to_string(delay) + " ms");
+    if (fs::exists(dir)) expectOnlyCompleteFrames(dir, "after kill round " + std::to_string(round));
   }
   EXPECT_GT(killed, 2) << "the runs finished before being killed: the test did not interrupt anything";
 
