@@ -159,6 +159,7 @@ private:
   void recreateSwapchain();
   void resizeTargets();
   // jobs
+  ViewKey wantedKey() const;
   void startJob(std::optional<std::string> meshPath);
   void finishJob();
   // frames
@@ -485,10 +486,8 @@ void Viewer::resizeTargets() {
 
 // ------------------------------------------------------------------------------ jobs
 
-// Loads a mesh (when given a path; "" = the built-in default scene) and creates the view for
-// the current ViewKey on the worker thread. The main thread makes no module call meanwhile.
-void Viewer::startJob(std::optional<std::string> meshPath) {
-  if (jobBusy_) return;
+// The view the current parameters ask for; σ is free under LOD, M and σmin/σmax without it.
+ViewKey Viewer::wantedKey() const {
   ViewKey key = viewKey_;
   key.style = style_i_;
   key.channel = channel_;
@@ -498,6 +497,20 @@ void Viewer::startJob(std::optional<std::string> meshPath) {
   key.sigmaMin = desc_.sigmaMin;
   key.sigmaMax = desc_.sigmaMax;
   key.levels = style_.levels;
+  if (desc_.lod != AR_LOD_OFF) key.sigma = viewKey_.sigma;
+  else key.scales = viewKey_.scales, key.sigmaMin = viewKey_.sigmaMin, key.sigmaMax = viewKey_.sigmaMax;
+  return key;
+}
+
+// The style a view draws: exaggerated needs multi-scale normals, which a host G-buffer (the
+// animated path) lacks, so cel stands in.
+int shownStyle(int style, bool animated) { return animated && style == 3 ? 0 : style; }
+
+// Loads a mesh (when given a path; "" = the built-in default scene) and creates the view for
+// the current ViewKey on the worker thread. The main thread makes no module call meanwhile.
+void Viewer::startJob(std::optional<std::string> meshPath) {
+  if (jobBusy_) return;
+  const ViewKey key = wantedKey();
   const ArDescriptorParams desc = desc_;
   const std::string arm = armName_, xtoon = xtoonName_;
   ArStyleParams style = style_;
@@ -572,8 +585,7 @@ void Viewer::startJob(std::optional<std::string> meshPath) {
     vi.height = height;
     vi.gbufferSource = animated ? AR_GBUFFER_HOST : AR_GBUFFER_MESH;
     vi.mesh = mesh;
-    int styleI = key.style;
-    if (animated && styleI == 3) styleI = 0;  // exaggerated needs multi-scale normals, which a host G-buffer lacks
+    const int styleI = shownStyle(key.style, animated);
     vi.styles = 1u << styleI;
     vi.outputs = (1u << AR_OUTPUT_S) | (1u << styleI);
     if (key.channel > 0) vi.outputs |= 1u << kChannels[key.channel].output;
@@ -857,6 +869,25 @@ void Viewer::uploadArmIfChanged() {
   armInMemory_ = true;
 }
 
+// An output image of the viewer's for arRecordView: left by its last reader (`stages`, in
+// `layout`) once written, UNDEFINED before; handed back in that same state.
+ArImage hostOutput(const OwnedImage& img, VkExtent2D e, bool written, VkImageLayout layout, VkPipelineStageFlags2 stages,
+                   VkAccessFlags2 access) {
+  ArImage a{};
+  a.image = img.image;
+  a.format = img.format;
+  a.usage = img.usage;
+  a.width = e.width;
+  a.height = e.height;
+  a.currentLayout = written ? layout : VK_IMAGE_LAYOUT_UNDEFINED;
+  a.currentStages = stages;
+  a.currentAccess = VK_ACCESS_2_NONE;  // a read before: an execution dependency suffices
+  a.finalLayout = layout;
+  a.finalStages = stages;
+  a.finalAccess = access;
+  return a;
+}
+
 // Records the module's work for this frame: parameters, the animated G-buffer (if any), the
 // view with the displayed output and S, and the copy of the S texel under the cursor.
 void Viewer::recordModule(FrameSlot& slot, VkCommandBuffer cmd) {
@@ -914,34 +945,15 @@ void Viewer::recordModule(FrameSlot& slot, VkCommandBuffer cmd) {
 
   ArOutputImage outs[2]{};
   const ChannelInfo& ch = kChannels[channel_];
-  int styleI = viewKey_.style;
-  if (anim_ && styleI == 3) styleI = 0;
+  const int styleI = shownStyle(viewKey_.style, anim_ != nullptr);
   outs[0].output = channel_ == 0 ? ArOutput(styleI) : ch.output;
-  ArImage& d = outs[0].image;
-  d.image = display_.image;
-  d.format = display_.format;
-  d.usage = display_.usage;
-  d.width = e.width;
-  d.height = e.height;
-  d.currentLayout = displayWritten_ ? VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL : VK_IMAGE_LAYOUT_UNDEFINED;
-  d.currentStages = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
-  d.currentAccess = VK_ACCESS_2_NONE;
-  d.finalLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-  d.finalStages = VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT;
-  d.finalAccess = VK_ACCESS_2_SHADER_SAMPLED_READ_BIT;
+  // Both images go back to the state their next reader needs: the composite samples the
+  // display image, the probe copies a texel of S.
+  outs[0].image = hostOutput(display_, e, displayWritten_, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                             VK_PIPELINE_STAGE_2_FRAGMENT_SHADER_BIT, VK_ACCESS_2_SHADER_SAMPLED_READ_BIT);
   outs[1].output = AR_OUTPUT_S;
-  ArImage& s = outs[1].image;
-  s.image = sImage_.image;
-  s.format = sImage_.format;
-  s.usage = sImage_.usage;
-  s.width = e.width;
-  s.height = e.height;
-  s.currentLayout = sWritten_ ? VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL : VK_IMAGE_LAYOUT_UNDEFINED;
-  s.currentStages = VK_PIPELINE_STAGE_2_COPY_BIT;
-  s.currentAccess = VK_ACCESS_2_NONE;
-  s.finalLayout = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-  s.finalStages = VK_PIPELINE_STAGE_2_COPY_BIT;
-  s.finalAccess = VK_ACCESS_2_TRANSFER_READ_BIT;
+  outs[1].image = hostOutput(sImage_, e, sWritten_, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_PIPELINE_STAGE_2_COPY_BIT,
+                             VK_ACCESS_2_TRANSFER_READ_BIT);
   ArRecordInfo ri = AR_RECORD_INFO_INIT;
   ri.frameIndex = viewFrame_;
   ri.gbuffer = anim_ ? &gb : nullptr;
@@ -1044,18 +1056,7 @@ void Viewer::frame() {
   ImGui::Render();
 
   // A change that needs a new view starts one when no drag is in progress.
-  ViewKey want = viewKey_;
-  want.style = style_i_;
-  want.channel = channel_;
-  want.sigma = desc_.sigma;
-  want.lod = desc_.lod;
-  want.scales = desc_.scales;
-  want.sigmaMin = desc_.sigmaMin;
-  want.sigmaMax = desc_.sigmaMax;
-  want.levels = style_.levels;
-  if (desc_.lod != AR_LOD_OFF) want.sigma = viewKey_.sigma;   // σ is free under LOD
-  else want.scales = viewKey_.scales, want.sigmaMin = viewKey_.sigmaMin, want.sigmaMax = viewKey_.sigmaMax;
-  if (view_ && !jobBusy_ && !(want == viewKey_) && !buttons_[0]) startJob(std::nullopt);
+  if (view_ && !jobBusy_ && !(wantedKey() == viewKey_) && !buttons_[0]) startJob(std::nullopt);
 
   FrameSlot& slot = slots_[frameCounter_ % kSlots];
   if (slot.submitted) {
