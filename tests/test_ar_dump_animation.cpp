@@ -4,6 +4,7 @@
 // ΔS = 0 exactly, and bad sequence options are refused before any file is written.
 #include <gtest/gtest.h>
 
+#include "support/dir_files.hpp"
 #include "support/sanitizer_check.hpp"
 
 #include <sys/stat.h>
@@ -51,16 +52,6 @@ DumpRun dump(const std::string& args) {
   fs::remove_all(base);
   expectNoSanitizerReport(r.err, r.exitCode);
   return r;
-}
-
-std::map<std::string, std::string> filesOf(const std::string& dir) {
-  std::map<std::string, std::string> m;
-  if (!fs::exists(dir)) return m;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    std::ifstream f(e.path(), std::ios::binary);
-    m[e.path().filename().string()] = std::string(std::istreambuf_iterator<char>(f), {});
-  }
-  return m;
 }
 
 // Small frames, two styles, a few channels: fast, and every byte still compared.

@@ -5,6 +5,7 @@
 // the same bytes as an uninterrupted run.
 #include <gtest/gtest.h>
 
+#include "support/dir_files.hpp"
 #include "support/sanitizer_check.hpp"
 
 #include <signal.h>
@@ -47,16 +48,6 @@ ToolResult shell(const std::string& cmdline) {
   fs::remove(errFile);
   expectNoSanitizerReport(r.err, r.exitCode);
   return r;
-}
-
-std::map<std::string, std::string> filesOf(const std::string& dir) {
-  std::map<std::string, std::string> m;
-  if (!fs::exists(dir)) return m;
-  for (const auto& e : fs::directory_iterator(dir)) {
-    std::ifstream f(e.path(), std::ios::binary);
-    m[e.path().filename().string()] = std::string(std::istreambuf_iterator<char>(f), {});
-  }
-  return m;
 }
 
 // Every file under a final name loads; every frame with an EXR has both PNGs.
