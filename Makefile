@@ -32,7 +32,7 @@ ifeq ($(SANITIZE),1)
 endif
 
 test-sanitize-loaders: deps
-	cmake -S tests/fuzz -B build-sanitize-loaders -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAR_FUZZ_PERSISTENT=OFF \
+	cmake -S tests/fuzz -B build-sanitize-loaders -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DAR_FUZZ_MODE=none \
 	  -DCMAKE_CXX_FLAGS="$(SANITIZE_FLAGS)" -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined"
 	cmake --build build-sanitize-loaders -j $(JOBS) --target ar_loader_tests
 	$(SANITIZER_ENV) build-sanitize-loaders/ar_loader_tests

@@ -3,6 +3,7 @@
 // filtered along x with g. Output RGBA32F (Σ m·k̂1·g, Σ m·k̂2·g, Σ m·g, m(p)): the centre mask
 // rides along in w so that the vertical half needs no second image.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 #define AR_TAPS_BINDING 2
 #include "ar_common.glsl"
 #include "ar_gaussian.glsl"
@@ -18,18 +19,18 @@ void main() {
   const int y = int(gl_GlobalInvocationID.y);
   if (x0 >= size.x || y >= size.y) return;
   vec4 acc[AR_BLOCK];
-  for (int o = 0; o < AR_BLOCK; ++o) acc[o] = vec4(0.0);
+  [[unroll]] for (int o = 0; o < AR_BLOCK; ++o) acc[o] = vec4(0.0);
   for (int i = 0; i < AR_SPAN; ++i) {
     const vec4 c = imageLoad(uCurvature, ivec2(clamp(x0 - AR_RADIUS + i, 0, size.x - 1), y));
     const bool covered = arCovered(c.w);
     const vec3 f = covered ? vec3(arScaling(c.x, pc.kOverAlpha), arScaling(c.y, pc.kOverAlpha), 1.0) : vec3(0.0);
     float g[AR_BLOCK];
     arSmoothingTaps(i, g);
-    for (int o = 0; o < AR_BLOCK; ++o) {
+    [[unroll]] for (int o = 0; o < AR_BLOCK; ++o) {
       acc[o].xyz += f * g[o];
       acc[o].w = (i == AR_RADIUS + o) ? f.z : acc[o].w;
     }
   }
-  for (int o = 0; o < AR_BLOCK; ++o)
+  [[unroll]] for (int o = 0; o < AR_BLOCK; ++o)
     if (x0 + o < size.x) imageStore(uOut, ivec2(x0 + o, y), acc[o]);
 }

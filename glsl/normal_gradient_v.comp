@@ -3,6 +3,7 @@
 // along x, filters along y to ∂x a1 = (a1 ⊗ g'_x) ⊗ g_y, ∂y a1 = (a1 ⊗ g_x) ⊗ g'_y, and the same
 // for a2. Output RGBA32F (∂x a1, ∂y a1, ∂x a2, ∂y a2).
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 #define AR_TAPS_BINDING 2
 #include "ar_common.glsl"
 #include "ar_gaussian.glsl"

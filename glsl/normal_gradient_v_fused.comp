@@ -6,6 +6,7 @@
 // or two more dispatches. The same helpers (ar_common.glsl) as the separate kernels, so the
 // results are those of the three passes. Outputs λ (R32F), L (R32F), S (RG32F).
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 #define AR_TAPS_BINDING 2
 #include "ar_common.glsl"
 #include "ar_gaussian.glsl"
@@ -28,15 +29,15 @@ void main() {
   const int y0 = int(gl_GlobalInvocationID.y) * AR_BLOCK;
   if (x >= size.x || y0 >= size.y) return;
   vec4 acc[AR_BLOCK];
-  for (int o = 0; o < AR_BLOCK; ++o) acc[o] = vec4(0.0);
+  [[unroll]] for (int o = 0; o < AR_BLOCK; ++o) acc[o] = vec4(0.0);
   for (int i = 0; i < AR_SPAN; ++i) {
     const vec4 v = imageLoad(uHorizontal, ivec2(x, clamp(y0 - AR_RADIUS + i, 0, size.y - 1)));
     float g[AR_BLOCK], d[AR_BLOCK];
     arSmoothingTaps(i, g);
     arDerivativeTaps(i, d);
-    for (int o = 0; o < AR_BLOCK; ++o) acc[o] += v * vec4(g[o], d[o], g[o], d[o]);
+    [[unroll]] for (int o = 0; o < AR_BLOCK; ++o) acc[o] += v * vec4(g[o], d[o], g[o], d[o]);
   }
-  for (int o = 0; o < AR_BLOCK; ++o) {
+  [[unroll]] for (int o = 0; o < AR_BLOCK; ++o) {
     const ivec2 p = ivec2(x, y0 + o);
     if (p.y >= size.y) break;
     const float lambda = arDiZenzoLambda(acc[o]);

@@ -26,7 +26,7 @@ Result<std::unique_ptr<CurvatureSmoothPass>> CurvatureSmoothPass::create(const V
 
 Result<void> CurvatureSmoothPass::setParams(const DescriptorParams& params) {
   AR_TRY(validate(params));
-  push_.kOverAlpha = static_cast<float>(scalingK(params.bits) / static_cast<double>(params.alpha));
+  push_.kOverAlpha = scalingOverAlpha(params);
   return {};
 }
 

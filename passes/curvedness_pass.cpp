@@ -19,19 +19,11 @@ Result<std::unique_ptr<CurvednessPass>> CurvednessPass::create(const VulkanConte
   return pass;
 }
 
-namespace {
-// Folded in double: one float rounding instead of three.
-float lambdaScaleOf(float sigma, const DescriptorParams& params) {
-  const double norm = std::pow(static_cast<double>(sigma), 2.0 * params.gamma);
-  return static_cast<float>(norm * scalingK(params.bits) / params.alphaL);
-}
-float expBetaOf(const DescriptorParams& params) { return static_cast<float>(std::exp(static_cast<double>(params.beta))); }
-} // namespace
 
 Result<void> CurvednessPass::setParams(const DescriptorParams& params) {
   AR_TRY(validate(params));
-  push_.lambdaScale = lambdaScaleOf(sigma_, params);
-  push_.expBeta = expBetaOf(params);
+  push_.lambdaScale = curvednessScale(sigma_, params);
+  push_.expBeta = emphasisExp(params);
   return {};
 }
 
@@ -85,8 +77,8 @@ Result<std::unique_ptr<FusedCurvednessPass>> FusedCurvednessPass::create(const V
 
 Result<void> FusedCurvednessPass::setParams(const DescriptorParams& params) {
   AR_TRY(validate(params));
-  push_.lambdaScale = lambdaScaleOf(sigma(), params);
-  push_.expBeta = expBetaOf(params);
+  push_.lambdaScale = curvednessScale(sigma(), params);
+  push_.expBeta = emphasisExp(params);
   push_.epsilon = params.epsilon;
   return {};
 }

@@ -12,15 +12,9 @@ Result<std::unique_ptr<DescriptorChain>> DescriptorChain::create(const VulkanCon
     auto taps = GaussianTaps::create(ctx, s);
     if (!taps) return taps.error();
     lv.taps = *taps;
-    auto smooth = CurvatureSmoothPass::create(ctx, lv.taps, params);
-    if (!smooth) return smooth.error();
-    auto gradient = NormalGradientPass::create(ctx, lv.taps);
-    if (!gradient) return gradient.error();
-    auto fused = FusedCurvednessPass::create(ctx, lv.taps, params);
-    if (!fused) return fused.error();
-    lv.smooth = std::move(*smooth);
-    lv.gradient = std::move(*gradient);
-    lv.fused = std::move(*fused);
+    auto pass = ScaleDescriptorPass::create(ctx, lv.taps, params);
+    if (!pass) return pass.error();
+    lv.pass = std::move(*pass);
     chain->levels_.push_back(std::move(lv));
   }
   auto lod = LodBlendPass::create(ctx, params);
@@ -42,10 +36,8 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
   for (Level& lv : levels_) {
     DescriptorLevelImages li;
     li.sigma = lv.taps->sigma();
-    li.smoothedCurvature = lv.smooth->addTo(graph, {gbuffer.curvature}).smoothed;
-    // NormalGradientV, Curvedness and DescriptorCombine as one pass: no gradients image.
-    const ImageHandle horizontal = lv.gradient->addHorizontalTo(graph, {gbuffer.normal});
-    const FusedCurvednessPass::Outputs f = lv.fused->addTo(graph, {horizontal, li.smoothedCurvature});
+    const ScaleDescriptorPass::Outputs f = lv.pass->addTo(graph, {gbuffer.curvature, gbuffer.normal});
+    li.smoothedCurvature = f.smoothed;
     li.lambda = f.lambda;
     li.L = f.L;
     li.S = f.S;
@@ -93,8 +85,7 @@ Result<void> DescriptorChain::setParams(const DescriptorParams& p) {
   // after these (same validation, and the LOD checks are the LodBlendPass's).
   AR_TRY(lod_->setParams(p));
   for (Level& lv : levels_) {
-    AR_TRY(lv.smooth->setParams(p));
-    AR_TRY(lv.fused->setParams(p));
+    AR_TRY(lv.pass->setParams(p));
   }
   params_ = p;
   return {};

@@ -2,9 +2,8 @@
 /// @file descriptor_chain.hpp
 /// The whole Apparent Relief descriptor on the GPU (SPEC.md sections 3-8): for each scale
 /// (one at params.sigma with LodMode::Off, else the M geometric scales σ_j)
-///   CurvatureSmoothH/V → k̂*,  NormalGradientH → (a_c ⊗ g', a_c ⊗ g) along x,
-///   NormalGradientV+Curvedness+Combine → λ, L, S_j (FusedCurvednessPass: the vertical half of
-///   ∇a_c, the curvedness and the combining in one pass, no gradients image),
+///   DescriptorH → both horizontal filter halves from one read of the G-buffer,
+///   DescriptorV → k̂*, λ, L, S_j from registers (ScaleDescriptorPass: two passes per scale),
 /// then, with LOD, LodSigma → σ(p) and LodBlend.S → S.
 ///
 /// Typical use:
@@ -29,12 +28,9 @@
 #include "engine/descriptor/params.hpp"
 #include "engine/graph/render_graph.hpp"
 #include "engine/vk/context.hpp"
-#include "passes/curvature_smooth_pass.hpp"
-#include "passes/curvedness_pass.hpp"
-#include "passes/descriptor_combine_pass.hpp"
 #include "passes/gbuffer_layout.hpp"
 #include "passes/lod_blend_pass.hpp"
-#include "passes/normal_gradient_pass.hpp"
+#include "passes/scale_descriptor_pass.hpp"
 
 namespace ar {
 
@@ -43,7 +39,7 @@ struct DescriptorLevelImages {
   float sigma = 0.0f;
   ImageHandle smoothedCurvature;  ///< RG32F (k̂1*, k̂2*)
   /// RGBA32F (∂x a1, ∂y a1, ∂x a2, ∂y a2): not produced by the chain (invalid handle), whose
-  /// fused pass keeps the gradients in registers; NormalGradientPass::addTo gives them.
+  /// vertical pass keeps the gradients in registers; NormalGradientPass (tests) gives them.
   ImageHandle gradients;
   ImageHandle lambda;             ///< R32F λ
   ImageHandle L;                  ///< R32F L
@@ -84,9 +80,7 @@ public:
 private:
   struct Level {
     std::shared_ptr<GaussianTaps> taps;
-    std::unique_ptr<CurvatureSmoothPass> smooth;
-    std::unique_ptr<NormalGradientPass> gradient;
-    std::unique_ptr<FusedCurvednessPass> fused;
+    std::unique_ptr<ScaleDescriptorPass> pass;
   };
   DescriptorChain() = default;
 

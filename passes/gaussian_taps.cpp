@@ -8,19 +8,20 @@
 
 namespace ar {
 
-std::vector<float> gaussianTapTable(float sigma) {
+std::vector<float> gaussianTapTable(float sigma, int block) {
   const std::vector<float> g = gaussianWeights(sigma);
   const std::vector<float> d = gaussianDerivativeWeights(sigma);
   const int r = gaussianRadius(sigma);
-  const int rows = 2 * kFilterMaxRadius + kFilterBlock;
-  std::vector<float> table(static_cast<size_t>(rows) * 16, 0.0f);
-  for (int i = 0; i < 2 * r + kFilterBlock; ++i)
-    for (int o = 0; o < kFilterBlock; ++o) {
+  const int rows = 2 * kFilterMaxRadius + block;
+  const size_t row = 2 * static_cast<size_t>(block);  // floats per row: g then g'
+  std::vector<float> table(static_cast<size_t>(rows) * row, 0.0f);
+  for (int i = 0; i < 2 * r + block; ++i)
+    for (int o = 0; o < block; ++o) {
       const int k = o + 2 * r - i;
       if (k < 0 || k > 2 * r) continue;
-      const size_t base = static_cast<size_t>(i) * 16 + static_cast<size_t>(o);
+      const size_t base = static_cast<size_t>(i) * row + static_cast<size_t>(o);
       table[base] = g[static_cast<size_t>(k)];
-      table[base + 8] = d[static_cast<size_t>(k)];
+      table[base + static_cast<size_t>(block)] = d[static_cast<size_t>(k)];
     }
   return table;
 }
@@ -31,10 +32,12 @@ Result<std::shared_ptr<GaussianTaps>> GaussianTaps::create(const VulkanContext& 
   const std::vector<float> table = gaussianTapTable(sigma);
   auto buffer = createBufferWithData(ctx, table.data(), table.size() * sizeof(float), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
   if (!buffer) return buffer.error();
+
   auto taps = std::make_shared<GaussianTaps>();
   taps->sigma_ = sigma;
   taps->radius_ = gaussianRadius(sigma);
   taps->buffer_ = std::move(*buffer);
+
   return taps;
 }
 

@@ -10,7 +10,8 @@
 /// the shader's inner loop is branch-free and reads four vec4 per sample:
 ///   row i = { g[o = 0..3], g[o = 4..7], g'[o = 0..3], g'[o = 4..7] },
 ///   weight(i, o) = h[o + 2R − i] for 0 ≤ o + 2R − i ≤ 2R, else 0 (h stored at index t + R).
-/// The table is sized for the largest radius (R = 192, σ = 64: 25 KiB), so one uniform-block
+/// The table is sized for the largest radius (R = 192, σ = 64: 25 KiB; 50 KiB for a block of
+/// 16, row = { g[o = 0..15], g'[o = 0..15] }), so one uniform-block
 /// declaration serves every σ; R itself is the kernels' specialization constant 0.
 
 #include <cstdint>
@@ -26,13 +27,17 @@ namespace ar {
 
 /// Outputs per invocation along the filter direction (AR_BLOCK in glsl/ar_gaussian.glsl).
 inline constexpr int kFilterBlock = 8;
+/// Another block the table supports (ar_gaussian.glsl takes any multiple of 4 as AR_BLOCK);
+/// 16 (and 4, and 1) measured slower than 8 on lavapipe: register spills (docs/PERFORMANCE.md).
+inline constexpr int kWideFilterBlock = 16;
 /// Largest kernel radius, ceil(3 · 64) (AR_MAX_RADIUS in glsl/ar_gaussian.glsl).
 inline constexpr int kFilterMaxRadius = 192;
 /// Workgroup edge of every descriptor kernel (local_size 8 × 8).
 inline constexpr uint32_t kWorkgroupEdge = 8;
 
-/// The expanded table as floats (4 · (2·192 + 8) vec4), for σ in [0.5, 64]. Exposed for tests.
-std::vector<float> gaussianTapTable(float sigma);
+/// The expanded table as floats ((block / 2) · (2·192 + block) vec4), for σ in [0.5, 64] and a
+/// block of kFilterBlock or kWideFilterBlock outputs. Exposed for tests.
+std::vector<float> gaussianTapTable(float sigma, int block = kFilterBlock);
 
 /// The table of one σ in a uniform buffer, shared by the filter passes of that scale.
 class GaussianTaps {

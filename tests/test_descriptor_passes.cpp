@@ -163,25 +163,30 @@ const Case kCases[] = {{37, 23, 2.0f, false}, {64, 9, 0.5f, true}, {1, 1, 1.0f, 
 // --- CPU-only -------------------------------------------------------------------------------
 
 TEST(GaussianTaps, TableHoldsEachTapOnceForEveryOutputOfTheBlock) {
-  for (float sigma : {0.5f, 1.7f, 64.0f}) {
-    const std::vector<float> t = gaussianTapTable(sigma);
-    const std::vector<float> g = gaussianWeights(sigma), d = gaussianDerivativeWeights(sigma);
-    const int R = gaussianRadius(sigma);
-    for (int o = 0; o < kFilterBlock; ++o) {
-      double sg = 0.0, sd = 0.0, ramp = 0.0;
-      for (int i = 0; i < 2 * kFilterMaxRadius + kFilterBlock; ++i) {
-        sg += t[static_cast<size_t>(i) * 16 + o];
-        sd += t[static_cast<size_t>(i) * 16 + 8 + o];
-        ramp += (i - o) * double(t[static_cast<size_t>(i) * 16 + 8 + o]);  // f = position: sample at i − R, output at o
+  for (int block : {kFilterBlock, kWideFilterBlock})
+    for (float sigma : {0.5f, 1.7f, 64.0f}) {
+      SCOPED_TRACE("block " + std::to_string(block) + ", sigma " + std::to_string(sigma));
+      const std::vector<float> t = gaussianTapTable(sigma, block);
+      const std::vector<float> g = gaussianWeights(sigma), d = gaussianDerivativeWeights(sigma);
+      const int R = gaussianRadius(sigma);
+      const size_t row = 2 * static_cast<size_t>(block);
+      ASSERT_EQ(t.size(), static_cast<size_t>(2 * kFilterMaxRadius + block) * row);
+      ASSERT_LE(t.size() * sizeof(float), 65536u) << "must fit the smallest maxUniformBufferRange";
+      for (int o = 0; o < block; ++o) {
+        double sg = 0.0, sd = 0.0, ramp = 0.0;
+        for (int i = 0; i < 2 * kFilterMaxRadius + block; ++i) {
+          sg += t[static_cast<size_t>(i) * row + o];
+          sd += t[static_cast<size_t>(i) * row + block + o];
+          ramp += (i - o) * double(t[static_cast<size_t>(i) * row + block + o]);  // f = position: sample at i − R, output at o
+        }
+        EXPECT_NEAR(sg, 1.0, 1e-6);
+        EXPECT_NEAR(sd, 0.0, 1e-6);
+        EXPECT_NEAR(ramp, 1.0, 1e-5) << "ramp response must be +1";
+        // The centre tap of output o is sample i = R + o.
+        EXPECT_EQ(t[static_cast<size_t>(R + o) * row + o], g[static_cast<size_t>(R)]);
+        EXPECT_EQ(t[static_cast<size_t>(R + o + 1) * row + block + o], d[static_cast<size_t>(R - 1)]);
       }
-      EXPECT_NEAR(sg, 1.0, 1e-6) << sigma;
-      EXPECT_NEAR(sd, 0.0, 1e-6) << sigma;
-      EXPECT_NEAR(ramp, 1.0, 1e-5) << "ramp response must be +1 (sigma " << sigma << ")";
-      // The centre tap of output o is sample i = R + o.
-      EXPECT_EQ(t[static_cast<size_t>(R + o) * 16 + o], g[static_cast<size_t>(R)]);
-      EXPECT_EQ(t[static_cast<size_t>(R + o + 1) * 16 + 8 + o], d[static_cast<size_t>(R - 1)]);
     }
-  }
 }
 
 // --- Each pass alone -------------------------------------------------------------------------

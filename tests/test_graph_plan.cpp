@@ -242,6 +242,36 @@ TEST(GraphPlan, ImportedImageTransitionsToPromisedLayout) {
   EXPECT_TRUE(sawOut);
 }
 
+TEST(GraphPlan, RejectsADeclaredDirectionThatContradictsTheAccess) {
+  struct Case {
+    bool asRead;
+    Access access;
+    bool ok;
+  };
+  const Case cases[] = {{true, Access::StorageReadCompute, true},     {true, Access::StorageWriteCompute, false},
+                        {true, Access::StorageReadWriteCompute, false}, {true, Access::TransferWrite, false},
+                        {false, Access::StorageWriteCompute, true},   {false, Access::StorageReadWriteCompute, true},
+                        {false, Access::StorageReadCompute, false},    {false, Access::SampledReadCompute, false}};
+  for (const Case& c : cases) {
+    RenderGraph g(16, 16);
+    auto a = g.createImage("a", {});
+    auto out = g.createImage("out", {});
+    g.addPass("producer", PassType::Compute).write(a, Access::StorageWriteCompute);
+    auto p = g.addPass("checked", PassType::Compute);
+    if (c.asRead) p.read(a, c.access);
+    else p.write(a, c.access);
+    p.write(out, Access::StorageWriteCompute);
+    g.markOutput(out);
+    auto plan = planGraph(g, fixedNeeds);
+    SCOPED_TRACE(std::string(c.asRead ? "read(" : "write(") + accessInfo(c.access).name + ")");
+    ASSERT_EQ(plan.ok(), c.ok) << (plan.ok() ? std::string("accepted") : plan.error().describe());
+    if (!c.ok) {
+      EXPECT_EQ(plan.error().code, ErrorCode::InvalidGraph);
+      EXPECT_NE(plan.error().message.find("'checked' declares"), std::string::npos) << plan.error().message;
+    }
+  }
+}
+
 TEST(GraphPlan, RejectsCyclesAndReadsOfUnwrittenImages) {
   {
     RenderGraph g(8, 8);

@@ -21,7 +21,7 @@ Summary summarize(std::vector<double> samples);
 /// The stage a pass of the frame graph belongs to, by its name's prefix.
 enum class Stage : int {
   Raster = 0,      ///< GBufferRaster, NormalLevelsRaster* (SPEC section 2)
-  Descriptor = 1,  ///< CurvatureSmooth*, NormalGradient*, Curvedness*, DescriptorCombine* (sections 3-7)
+  Descriptor = 1,  ///< DescriptorH/V, and the reference passes CurvatureSmooth*, NormalGradient*, Curvedness*, DescriptorCombine* (sections 3-7)
   Lod = 2,         ///< LodSigma, LodBlend.* (section 8)
   Style = 3,       ///< relief lookup and every style pass (sections 9-10)
 };

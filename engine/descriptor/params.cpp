@@ -184,4 +184,15 @@ std::vector<float> lodScales(const DescriptorParams& p) {
   return s;
 }
 
+float scalingOverAlpha(const DescriptorParams& params) {
+  return static_cast<float>(scalingK(params.bits) / static_cast<double>(params.alpha));
+}
+
+float curvednessScale(float sigma, const DescriptorParams& params) {
+  const double norm = std::pow(static_cast<double>(sigma), 2.0 * params.gamma);
+  return static_cast<float>(norm * scalingK(params.bits) / params.alphaL);
+}
+
+float emphasisExp(const DescriptorParams& params) { return static_cast<float>(std::exp(static_cast<double>(params.beta))); }
+
 } // namespace ar

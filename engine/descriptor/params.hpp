@@ -148,4 +148,11 @@ Result<float> autoAlphaL(const std::vector<float>& lambda, const std::vector<flo
 /// last exactly sigmaMin and sigmaMax). Precondition: validate(params) succeeded.
 std::vector<float> lodScales(const DescriptorParams& params);
 
+/// The constants the kernels take as push constants, each folded in double (one float
+/// rounding instead of several): K/α of S_α (SPEC section 3), σ^(2γ)·K/αL of λ's
+/// normalization and scaling and exp(β) of E_β (section 6).
+float scalingOverAlpha(const DescriptorParams& params);
+float curvednessScale(float sigma, const DescriptorParams& params);
+float emphasisExp(const DescriptorParams& params);
+
 } // namespace ar

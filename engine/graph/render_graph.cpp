@@ -11,12 +11,12 @@ namespace ar {
 PassDecl& PassBuilder::decl() { return graph_->passes_[index_]; }
 
 PassBuilder& PassBuilder::read(ImageHandle image, Access access) {
-  decl().uses.push_back({image, access});
+  decl().uses.push_back({image, access, UseDirection::Read});
   return *this;
 }
 
 PassBuilder& PassBuilder::write(ImageHandle image, Access access) {
-  decl().uses.push_back({image, access});
+  decl().uses.push_back({image, access, UseDirection::Write});
   return *this;
 }
 
@@ -127,6 +127,13 @@ Result<std::vector<MergedUse>> mergeUses(const RenderGraph& g, const PassDecl& p
     if (!u.image.valid() || u.image.index >= g.images().size())
       return makeError(ErrorCode::InvalidGraph, "pass '" + pass.name + "' uses an invalid image handle");
     const AccessInfo& info = accessInfo(u.access);
+    // A read() that writes would make the pass a hidden writer (ordering, culling, barriers);
+    // a write() that only reads would order readers after a pass that changes nothing.
+    if ((u.direction == UseDirection::Read && info.writes) || (u.direction == UseDirection::Write && !info.writes))
+      return makeError(ErrorCode::InvalidGraph, "pass '" + pass.name + "' declares " +
+                                                    (u.direction == UseDirection::Read ? "read(" : "write(") + "'" +
+                                                    g.images()[u.image.index].name + "', " + info.name + "), but " +
+                                                    info.name + (info.writes ? " writes" : " does not write"));
     auto it = std::find_if(merged.begin(), merged.end(), [&](const MergedUse& m) { return m.image == u.image.index; });
     if (it == merged.end()) {
       merged.push_back(MergedUse{u.image.index, info.stages, info.access, info.layout, info.reads, info.writes});

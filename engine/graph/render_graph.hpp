@@ -65,10 +65,15 @@ struct ImportedImageDesc {
 
 enum class PassType : uint8_t { Compute, Raster, Transfer };
 
-/// One declared use of an image by a pass.
+/// How a pass declared a use: PassBuilder::read, PassBuilder::write, or an attachment.
+enum class UseDirection : uint8_t { Read, Write, Attachment };
+
+/// One declared use of an image by a pass. planGraph refuses a read() whose access writes or a
+/// write() whose access does not (a StorageReadWriteCompute use is a write()).
 struct ImageUse {
   ImageHandle image;
   Access access;
+  UseDirection direction = UseDirection::Attachment;
 };
 
 /// A colour or depth attachment of a raster pass; it is cleared when the pass begins.

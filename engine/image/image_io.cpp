@@ -176,6 +176,17 @@ Result<void> exrHeaderCheck(const std::string& path, int64_t& w, int64_t& h) {
     p = value + size_t(size);
   }
   if (!haveWindow) return bad("the header has no dataWindow");
+  // A compressed file can hold far more pixels than bytes, but not without bound: zlib's
+  // deflate tops out near 1032:1, and a lookup texture is never a constant image. A few
+  // hundred bytes claiming 4096² pixels made OpenEXR allocate 800 MB (fuzzing, RELIABILITY.md);
+  // at least 2 bytes per pixel (one half channel) must fit in 1024 × the file, or in 4 MiB.
+  if (w > 0 && h > 0) {
+    const uint64_t minBytes = uint64_t(w) * uint64_t(h) * 2;
+    const uint64_t allowed = std::max<uint64_t>(uint64_t(4) << 20, uint64_t(fileSize) * 1024);
+    if (minBytes > allowed)
+      return bad("the data window (" + std::to_string(w) + "x" + std::to_string(h) + ") holds more pixels than a " +
+                 std::to_string(fileSize) + "-byte file can encode");
+  }
   return {};
 }
 

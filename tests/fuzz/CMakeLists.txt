@@ -2,7 +2,7 @@
 # afl-gcc-fast / afl-g++-fast): only the sources the loaders need, so that an instrumented
 # build takes a minute rather than the whole engine's Vulkan stack.
 cmake_minimum_required(VERSION 3.20)
-project(ar_fuzz CXX)
+project(ar_fuzz C CXX)
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 get_filename_component(AR_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
@@ -32,10 +32,29 @@ target_compile_definitions(ar_loaders PUBLIC GLM_FORCE_RADIANS GLM_FORCE_DEPTH_Z
 target_compile_options(ar_loaders PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
 target_link_libraries(ar_loaders PUBLIC Vulkan::Headers glm::glm TinyGLTF::TinyGLTF OpenEXR::OpenEXR PNG::PNG Threads::Threads)
 
-option(AR_FUZZ_PERSISTENT "AFL++ persistent mode (needs afl-g++-fast's runtime)" ON)
+# How the harness meets AFL++ (fuzz_loader.cpp): plugin (afl-g++-fast as the compiler),
+# tracepc (plain g++ with -fsanitize-coverage=trace-pc, afl_trace_pc.c and AFL++'s runtime),
+# classic (afl-g++ as the compiler, no persistent loop) or none (a plain replay binary).
+set(AR_FUZZ_MODE none CACHE STRING "plugin | tracepc | classic | none")
+option(AR_FUZZ_SANITIZE "ASan + UBSan in the tracepc build (afl-cc builds use AFL_USE_ASAN)" OFF)
+if(AR_FUZZ_MODE STREQUAL "tracepc")
+  find_file(AR_AFL_RUNTIME afl-compiler-rt.o PATHS /usr/lib/afl /usr/local/lib/afl NO_DEFAULT_PATH REQUIRED)
+  # Every loader source is instrumented, so everything linking ar_loaders gets the callback
+  # and the runtime; the callback itself is built without the flag.
+  add_library(ar_afl_trace_pc OBJECT afl_trace_pc.c)
+  target_compile_options(ar_loaders PUBLIC -fsanitize-coverage=trace-pc)
+  target_sources(ar_loaders PRIVATE $<TARGET_OBJECTS:ar_afl_trace_pc>)
+  target_link_libraries(ar_loaders PUBLIC ${AR_AFL_RUNTIME} ${CMAKE_DL_LIBS})
+endif()
+if(AR_FUZZ_SANITIZE)
+  target_compile_options(ar_loaders PUBLIC -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(ar_loaders PUBLIC -fsanitize=address,undefined)
+endif()
 add_executable(ar_fuzz_loader fuzz_loader.cpp)
 target_link_libraries(ar_fuzz_loader PRIVATE ar_loaders)
-if(NOT AR_FUZZ_PERSISTENT)
+if(AR_FUZZ_MODE STREQUAL "tracepc")
+  target_compile_definitions(ar_fuzz_loader PRIVATE AR_FUZZ_TRACE_PC)
+elseif(NOT AR_FUZZ_MODE STREQUAL "plugin")
   target_compile_definitions(ar_fuzz_loader PRIVATE AR_FUZZ_NO_PERSISTENT)
 endif()
 add_executable(ar_fuzz_seeds write_seeds.cpp)

@@ -1,7 +1,7 @@
 // AFL++ harness for every loader: `ar_fuzz_loader FORMAT [FILE]`, FORMAT one of obj ply off
 // stl gltf glb (loadMesh) or png exr (loadArm, the texture path of --arm). With FILE it loads
-// that file once (to replay a finding); without, it runs AFL++'s persistent shared-memory
-// loop when built with afl-g++-fast, else reads the input from stdin (fork server). Each input is written
+// that file once (to replay a finding); without, it runs AFL++'s persistent loop (see the
+// modes below). Each input is written
 // to a private file with the format's extension, since loadMesh chooses the reader by it.
 
 #include <cstdio>
@@ -10,17 +10,28 @@
 #include <iostream>
 #include <iterator>
 #include <string>
+#include <vector>
 
 #include <unistd.h>
 
 #include "engine/mesh/mesh_io.hpp"
 #include "engine/styles/textures.hpp"
 
-// Persistent mode needs the runtime of afl-g++-fast (GCC plugin); the classic afl-g++
-// instrumentation has only the fork server (the build defines AR_FUZZ_NO_PERSISTENT).
+// Three ways to run under AFL++ (tests/fuzz/CMakeLists.txt, AR_FUZZ_MODE):
+// - plugin: afl-g++-fast's macros (__AFL_LOOP, shared-memory test cases);
+// - tracepc: GCC's -fsanitize-coverage=trace-pc (afl_trace_pc.c) with AFL++'s runtime
+//   linked in: the same persistent loop, called by name, input on stdin;
+// - classic: afl-g++, fork server only, one input per process.
 #if defined(__AFL_FUZZ_TESTCASE_LEN) && !defined(AR_FUZZ_NO_PERSISTENT)
 #define AR_FUZZ_PERSISTENT 1
 __AFL_FUZZ_INIT();
+#elif defined(AR_FUZZ_TRACE_PC)
+extern "C" int __afl_persistent_loop(unsigned int);
+extern "C" void __afl_manual_init(void);
+// afl-fuzz looks for these strings in the binary to run it persistent with a deferred fork
+// server (what afl-cc embeds for __AFL_LOOP and __AFL_INIT).
+[[gnu::used]] static const char kAflPersistentSig[] = "##SIG_AFL_PERSISTENT##";
+[[gnu::used]] static const char kAflDeferSig[] = "##SIG_AFL_DEFER_FORKSRV##";
 #endif
 
 namespace {
@@ -67,6 +78,17 @@ int main(int argc, char** argv) {
   while (__AFL_LOOP(10000)) {
     const size_t len = size_t(__AFL_FUZZ_TESTCASE_LEN);
     writeAll(path, buf, len);
+    loadOne(format, path);
+  }
+#elif defined(AR_FUZZ_TRACE_PC)
+  __afl_manual_init();
+  std::vector<unsigned char> input;
+  while (__afl_persistent_loop(10000)) {
+    // afl-fuzz rewrites the input file behind stdin and rewinds it for each iteration.
+    input.clear();
+    unsigned char chunk[65536];
+    for (ssize_t n; (n = ::read(0, chunk, sizeof chunk)) > 0;) input.insert(input.end(), chunk, chunk + n);
+    writeAll(path, input.data(), input.size());
     loadOne(format, path);
   }
 #else

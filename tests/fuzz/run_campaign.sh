@@ -5,13 +5,13 @@
 #   JOBS    parallel afl-fuzz instances (default 1; one main, the rest secondaries)
 #
 # Builds the harness (tests/fuzz/CMakeLists.txt: the loader sources only) with GCC
-# instrumentation (afl-g++-fast, else afl-g++, from Debian's afl++; set AR_FUZZ_SANITIZE=1
-# for ASan + UBSan through AFL_USE_ASAN / AFL_USE_UBSAN) in its own build folder, seeds it
-# with the hand-made files of tests/support/loader_seeds.cpp, the regression inputs of
-# tests/data/fuzz/FORMAT and the small files of ../shared/data, and runs afl-fuzz with the
-# format's dictionary (tests/fuzz/dict/FORMAT.dict). Findings land in
-# build-fuzz/out/FORMAT/*/crashes and hangs: replay one with
-#   build-fuzz/ar_fuzz_loader FORMAT FILE
+# instrumentation (see MODE below; AR_FUZZ_SANITIZE=1 adds ASan + UBSan) in its own build
+# folder (build-fuzz[-asan]-MODE), seeds it with the hand-made files of
+# tests/support/loader_seeds.cpp, the regression inputs of tests/data/fuzz/FORMAT and the
+# small files of ../shared/data, and runs afl-fuzz with the format's dictionary
+# (tests/fuzz/dict/FORMAT.dict). Findings land in build-fuzz*/out/FORMAT/*/crashes and
+# hangs: replay one with
+#   build-fuzz-asan-tracepc/ar_fuzz_loader FORMAT FILE
 # and keep it as a regression input under tests/data/fuzz/FORMAT/.
 set -euo pipefail
 
@@ -27,18 +27,37 @@ SHARED=${AR_SHARED_DATA:-$ROOT/../shared/data}
 
 command -v afl-fuzz >/dev/null || { echo "afl-fuzz not found: apt-get install afl++" >&2; exit 1; }
 
-# GCC instrumentation: the GCC plugin (afl-g++-fast) when it loads; Debian 12's afl++ 4.04c
-# plugin refuses a GCC rebuilt since ("GCC and plugin have incompatible versions"), and then
-# the classic assembler-level GCC instrumentation (afl-g++) is used.
+# GCC instrumentation, fastest first:
+# - plugin: afl-g++-fast (AFL++'s GCC plugin), persistent; Debian 12's afl++ 4.04c plugin
+#   refuses a GCC rebuilt since ("GCC and plugin have incompatible versions");
+# - tracepc: GCC's own -fsanitize-coverage=trace-pc feeding AFL's map (afl_trace_pc.c) with
+#   AFL++'s runtime linked in, persistent (about 50x the executions of classic here);
+# - classic: afl-g++ (assembler-level), fork server only.
+# AR_FUZZ_MODE picks one by hand.
 probe=$(mktemp -d)
 printf 'int main() { return 0; }\n' >"$probe/p.cpp"
-if afl-g++-fast -o "$probe/p" "$probe/p.cpp" >/dev/null 2>&1; then CXX=afl-g++-fast PERSISTENT=ON
-else CXX=afl-g++ PERSISTENT=OFF; echo "run_campaign: afl-g++-fast unusable here, using $CXX"; fi
+MODE=${AR_FUZZ_MODE:-}
+if [ -z "$MODE" ]; then
+  if afl-g++-fast -o "$probe/p" "$probe/p.cpp" >/dev/null 2>&1; then MODE=plugin
+  elif [ -f /usr/lib/afl/afl-compiler-rt.o ] || [ -f /usr/local/lib/afl/afl-compiler-rt.o ]; then MODE=tracepc
+  else MODE=classic; fi
+fi
 rm -rf "$probe"
-
-if [ "${AR_FUZZ_SANITIZE:-0}" = "1" ]; then export AFL_USE_ASAN=1 AFL_USE_UBSAN=1; BUILD=$BUILD-asan; fi
+SAN=OFF
+case "$MODE" in
+  plugin) CXX=afl-g++-fast CC=afl-gcc-fast ;;
+  classic) CXX=afl-g++ CC=afl-gcc ;;
+  tracepc) CXX=g++ CC=gcc ;;
+  *) echo "unknown AR_FUZZ_MODE '$MODE'" >&2; exit 2 ;;
+esac
+echo "run_campaign: $FORMAT with $MODE instrumentation"
+if [ "${AR_FUZZ_SANITIZE:-0}" = "1" ]; then
+  BUILD=$BUILD-asan
+  if [ "$MODE" = tracepc ]; then SAN=ON; else export AFL_USE_ASAN=1 AFL_USE_UBSAN=1; fi
+fi
+BUILD=$BUILD-$MODE
 cmake -S "$HERE" -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DCMAKE_CXX_COMPILER=$CXX -DAR_FUZZ_PERSISTENT=$PERSISTENT >/dev/null
+  -DCMAKE_CXX_COMPILER=$CXX -DCMAKE_C_COMPILER=$CC -DAR_FUZZ_MODE=$MODE -DAR_FUZZ_SANITIZE=$SAN >/dev/null
 nice -n 19 ninja -C "$BUILD" -j"${AR_FUZZ_BUILD_JOBS:-2}" ar_fuzz_loader ar_fuzz_seeds
 
 SEEDS=$BUILD/seeds/$FORMAT
@@ -50,8 +69,15 @@ if [ -d "$ROOT/tests/data/fuzz/$FORMAT" ]; then
 fi
 ext=$FORMAT
 if [ -d "$SHARED" ]; then
-  # Small shared files only: AFL++ is slow on seeds of hundreds of KB.
-  find "$SHARED" -type f -iname "*.$ext" -size -256k -exec cp {} "$SEEDS/" \; || true
+  # Small seeds only: a 200 KB seed costs 100x the executions of a 2 KB one. Text formats get
+  # the first 300 lines of each shared file (the parsers accept a truncated face list).
+  find "$SHARED" -type f -iname "*.$ext" -size -32k -exec cp {} "$SEEDS/" \; || true
+  case "$FORMAT" in obj|off|ply)
+    while IFS= read -r f; do
+      if head -c 512 "$f" | grep -qa -e 'format binary'; then continue; fi
+      head -n 300 "$f" >"$SEEDS/head_$(basename "$f")"
+    done < <(find "$SHARED" -type f -iname "*.$ext" -size +31k) ;;
+  esac
 fi
 
 OUT=$BUILD/out/$FORMAT
@@ -61,6 +87,8 @@ mkdir -p "$AFL_TMPDIR"
 # Memory limit: a loader must never balloon, so 1 GiB is plenty (ASan needs none: -m none).
 MEM=1024 TIMEOUT=2000
 [ "${AR_FUZZ_SANITIZE:-0}" = "1" ] && MEM=none TIMEOUT=5000
+# A mode other than plugin reads its input from stdin; tracepc runs it persistent.
+[ "$MODE" = tracepc ] && export AFL_PERSISTENT=1 AFL_DEFER_FORKSRV=1
 RESUME=()
 [ -d "$OUT/main/queue" ] && RESUME=(-i -) || RESUME=(-i "$SEEDS")
 pids=()

@@ -1,0 +1,60 @@
+#include "passes/scale_descriptor_pass.hpp"
+
+#include "passes/compute_pass.hpp"
+
+namespace ar {
+
+Result<std::unique_ptr<ScaleDescriptorPass>> ScaleDescriptorPass::create(const VulkanContext& ctx,
+                                                                         std::shared_ptr<const GaussianTaps> taps,
+                                                                         const DescriptorParams& params) {
+  if (!taps) return makeError(ErrorCode::InvalidArgument, "ScaleDescriptorPass needs a Gaussian tap table");
+  std::unique_ptr<ScaleDescriptorPass> pass(new ScaleDescriptorPass());
+  pass->taps_ = std::move(taps);
+  AR_TRY(pass->setParams(params));
+  constexpr VkDescriptorType I = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, U = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+  // Binding 2 is the tap table in every filter kernel (AR_TAPS_BINDING).
+  constexpr VkDescriptorType hBindings[] = {I, I, U, I, I};
+  constexpr VkDescriptorType vBindings[] = {I, I, U, I, I, I, I};
+  const SpecConstant spec[] = {pass->taps_->radiusConstant()};
+  auto h = ComputeKernel::create(ctx, "descriptor_horizontal.comp", hBindings, sizeof(HorizontalPush), spec);
+  if (!h) return h.error();
+  auto v = ComputeKernel::create(ctx, "descriptor_vertical.comp", vBindings, sizeof(VerticalPush), spec);
+  if (!v) return v.error();
+  pass->horizontal_ = std::move(*h);
+  pass->vertical_ = std::move(*v);
+  return pass;
+}
+
+Result<void> ScaleDescriptorPass::setParams(const DescriptorParams& params) {
+  AR_TRY(validate(params));
+  hpush_.kOverAlpha = scalingOverAlpha(params);
+  vpush_.lambdaScale = curvednessScale(sigma(), params);
+  vpush_.expBeta = emphasisExp(params);
+  vpush_.epsilon = params.epsilon;
+  return {};
+}
+
+ScaleDescriptorPass::Outputs ScaleDescriptorPass::addTo(RenderGraph& graph, const Inputs& in) {
+  const float s = sigma();
+  Outputs out;
+  out.smoothH = graph.createImage(scaledName("CurvatureSmoothH", s), {VK_FORMAT_R32G32B32A32_SFLOAT});
+  out.gradientH = graph.createImage(scaledName("NormalGradientH", s), {VK_FORMAT_R32G32B32A32_SFLOAT});
+  out.smoothed = graph.createImage(scaledName("k1s,k2s", s), {VK_FORMAT_R32G32_SFLOAT});
+  out.lambda = graph.createImage(scaledName("lambda", s), {VK_FORMAT_R32_SFLOAT});
+  out.L = graph.createImage(scaledName("L", s), {VK_FORMAT_R32_SFLOAT});
+  out.S = graph.createImage(scaledName("S", s), {VK_FORMAT_R32G32_SFLOAT});
+  const VkBuffer taps = taps_->buffer();
+  constexpr uint32_t block = kFilterBlock;
+  addComputePass(graph, scaledName("DescriptorH", s), horizontal_,
+                 {KernelBinding::reads(0, in.curvature), KernelBinding::reads(1, in.normal), KernelBinding::uniform(2, taps),
+                  KernelBinding::writes(3, out.smoothH), KernelBinding::writes(4, out.gradientH)},
+                 {out.smoothH, block, 1}, &hpush_, sizeof(HorizontalPush));
+  addComputePass(graph, scaledName("DescriptorV", s), vertical_,
+                 {KernelBinding::reads(0, out.smoothH), KernelBinding::reads(1, out.gradientH),
+                  KernelBinding::uniform(2, taps), KernelBinding::writes(3, out.smoothed),
+                  KernelBinding::writes(4, out.lambda), KernelBinding::writes(5, out.L), KernelBinding::writes(6, out.S)},
+                 {out.S, 1, block}, &vpush_, sizeof(VerticalPush));
+  return out;
+}
+
+} // namespace ar

@@ -1,0 +1,71 @@
+#pragma once
+/// @file scale_descriptor_pass.hpp
+/// The descriptor of one scale σ (SPEC.md sections 3–7) in two graph passes, the chain's path:
+///   "DescriptorH[σ]" reads the G-buffer's curvature (k1, k2, depth, m) and normal
+///     (n.x, n.y, n.z, m) images once per sample and writes both horizontal intermediates:
+///     RGBA32F (Σ m·S_α(k1)·g, Σ m·S_α(k2)·g, Σ m·g, m(p)) and RGBA32F (a1 ⊗ g', a1 ⊗ g,
+///     a2 ⊗ g', a2 ⊗ g) with a_c = m·n_c;
+///   "DescriptorV[σ]" filters both along y and writes, from registers, k̂* (RG32F), λ (R32F),
+///     L = E_β(S_αL(σ^(2γ)·λ)) (R32F) and S = combine(k̂*, L) (RG32F).
+/// Each invocation computes kFilterBlock outputs along its filter direction. The sums and
+/// helpers are those of the separate reference passes (CurvatureSmoothPass,
+/// NormalGradientPass, CurvednessPass, DescriptorCombinePass, tested one by one against the
+/// double reference), in the same order, so the outputs are theirs bit for bit; the fusion
+/// saves two dispatches and the k̂* store and reload (docs/PERFORMANCE.md has the figures).
+/// σ is fixed at creation; α, B, γ, αL, β and ε are record-time parameters.
+
+#include <memory>
+
+#include "engine/descriptor/params.hpp"
+#include "engine/graph/render_graph.hpp"
+#include "passes/gaussian_taps.hpp"
+
+namespace ar {
+
+class ScaleDescriptorPass {
+public:
+  struct Inputs {
+    ImageHandle curvature;  ///< RGBA32F (k1, k2, depth, m), G-buffer
+    ImageHandle normal;     ///< RGBA32F (n.x, n.y, n.z, m), G-buffer
+  };
+  struct Outputs {
+    ImageHandle smoothH;    ///< RGBA32F, the smoothing's horizontal half
+    ImageHandle gradientH;  ///< RGBA32F, the normal gradients' horizontal half
+    ImageHandle smoothed;   ///< RG32F (k̂1*, k̂2*)
+    ImageHandle lambda;     ///< R32F λ
+    ImageHandle L;          ///< R32F L
+    ImageHandle S;          ///< RG32F S
+  };
+
+  /// Creates both kernels for scale `taps->sigma()`; params validated (InvalidArgument otherwise).
+  static Result<std::unique_ptr<ScaleDescriptorPass>> create(const VulkanContext& ctx,
+                                                             std::shared_ptr<const GaussianTaps> taps,
+                                                             const DescriptorParams& params);
+
+  /// Declares both passes; their callbacks read this object's push constants at every
+  /// recording, so it must outlive the compiled graph.
+  Outputs addTo(RenderGraph& graph, const Inputs& inputs);
+
+  /// Takes α, B, γ, αL, β and ε for the next recordings (validated first; nothing changes on failure).
+  Result<void> setParams(const DescriptorParams& params);
+
+  float sigma() const { return taps_->sigma(); }
+
+private:
+  struct HorizontalPush {
+    float kOverAlpha;  // K/α
+  };
+  struct VerticalPush {
+    float lambdaScale;  // σ^(2γ)·K/αL
+    float expBeta;      // exp(β)
+    float epsilon;      // ε
+  };
+  ScaleDescriptorPass() = default;
+
+  std::shared_ptr<const GaussianTaps> taps_;
+  ComputeKernel horizontal_, vertical_;
+  HorizontalPush hpush_{};
+  VerticalPush vpush_{};
+};
+
+} // namespace ar
