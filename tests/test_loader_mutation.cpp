@@ -295,4 +295,27 @@ TEST(LoaderRegression, OversizedTexturesRefusedFromTheirHeaders) {
   }
 }
 
+// AFL++ (ASan harness, this project's 32-minute campaign): EXR files of 400–1500 bytes whose
+// data window or chunk sizes claim far more than the file holds made OpenEXR allocate
+// 240–800 MB and spend 0.5–1.6 s. Refused before OpenEXR runs: the window must fit the
+// texture limit and be encodable in the file, and every chunk of the offset table must lie in it.
+TEST(LoaderRegression, TinyExrClaimingAHugeWindowIsRefused) {
+  const fs::path root = fs::path(AR_TEST_DATA_DIR) / "fuzz" / "exr";
+  size_t files = 0;
+  for (const auto& entry : fs::directory_iterator(root)) {
+    if (entry.path().filename().string().rfind("afl-hang-", 0) != 0) continue;
+    ++files;
+    auto img = loadArm(entry.path().string());
+    ASSERT_FALSE(img) << entry.path();
+    EXPECT_TRUE(img.error().code == ErrorCode::ParseError || img.error().code == ErrorCode::InvalidArgument)
+        << img.error().describe();
+    const std::string& m = img.error().message;
+    EXPECT_TRUE(m.find("chunk") != std::string::npos || m.find("can encode") != std::string::npos ||
+                m.find("allowed for it") != std::string::npos)
+        << m;
+    EXPECT_EQ(m.find("cannot be read"), std::string::npos) << "reached OpenEXR: " << m;
+  }
+  EXPECT_EQ(files, 7u);
+}
+
 } // namespace

@@ -134,10 +134,17 @@ Result<Image> loadPng(const std::string& path, const ImageLimits& limits) {
 // InputFile allocates what an attribute's size field claims (a 935-byte file claiming a
 // 1.8 GB string took 2 GB and 10 s) and tables sized by the data window as soon as it opens
 // the file. Every attribute must fit in the file; the data window is returned.
-Result<void> exrHeaderCheck(const std::string& path, int64_t& w, int64_t& h) {
+struct ExrLayout {
+  bool tiled = false;
+  unsigned compression = 0;
+  int64_t tableStart = 0;  // first byte after the header
+};
+
+Result<void> exrHeaderCheck(const std::string& path, int64_t& w, int64_t& h, int64_t& bytes, ExrLayout& info) {
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return makeError(ErrorCode::FileNotFound, "cannot open '" + path + "'");
   const std::streamoff fileSize = in.tellg();
+  bytes = int64_t(fileSize);
   in.seekg(0);
   // A header of a lookup texture is a few hundred bytes; 16 MiB bounds the read.
   std::string head(size_t(std::min<std::streamoff>(fileSize, std::streamoff(16) << 20)), '\0');
@@ -150,6 +157,7 @@ Result<void> exrHeaderCheck(const std::string& path, int64_t& w, int64_t& h) {
   if (version & 0x1800u) return bad("multi-part and deep files are not supported");
   size_t p = 8;
   bool haveWindow = false;
+  unsigned compression = 0;
   for (int attrs = 0;; ++attrs) {
     if (p >= head.size()) return bad("the header does not end within the file");
     if (head[p] == '\0') break;  // end of the header
@@ -173,30 +181,71 @@ Result<void> exrHeaderCheck(const std::string& path, int64_t& w, int64_t& h) {
       h = int64_t(b[3]) - b[1] + 1;
       haveWindow = true;
     }
+    if (name == "compression" && size == 1) compression = static_cast<unsigned char>(head[value]);
     p = value + size_t(size);
   }
   if (!haveWindow) return bad("the header has no dataWindow");
-  // A compressed file can hold far more pixels than bytes, but not without bound: zlib's
-  // deflate tops out near 1032:1, and a lookup texture is never a constant image. A few
-  // hundred bytes claiming 4096² pixels made OpenEXR allocate 800 MB (fuzzing, RELIABILITY.md);
-  // at least 2 bytes per pixel (one half channel) must fit in 1024 × the file, or in 4 MiB.
-  if (w > 0 && h > 0) {
-    const uint64_t minBytes = uint64_t(w) * uint64_t(h) * 2;
-    const uint64_t allowed = std::max<uint64_t>(uint64_t(4) << 20, uint64_t(fileSize) * 1024);
-    if (minBytes > allowed)
-      return bad("the data window (" + std::to_string(w) + "x" + std::to_string(h) + ") holds more pixels than a " +
-                 std::to_string(fileSize) + "-byte file can encode");
+  info.tiled = (version & 0x200u) != 0;
+  info.compression = compression;
+  info.tableStart = int64_t(p) + 1;
+  return {};
+}
+
+// Scan-line file: the chunk offset table follows the header, one uint64 per chunk of
+// linesPerChunk lines, and every chunk (int32 y, int32 size, data) must lie in the file.
+// OpenEXR allocates a chunk's claimed size before reading it: a 400-byte file claiming a
+// 1.8 GB chunk took hundreds of MB and a second (fuzzing). Tiled files: OpenEXR's own checks.
+Result<void> exrChunkCheck(const std::string& path, int64_t h, int64_t fileSize, const ExrLayout& info) {
+  if (info.tiled || h <= 0) return {};
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return makeError(ErrorCode::FileNotFound, "cannot open '" + path + "'");
+  auto bad = [&](const std::string& why) { return makeError(ErrorCode::ParseError, "EXR '" + path + "': " + why); };
+  static constexpr int kLinesPerChunk[] = {1, 1, 1, 16, 32, 16, 32, 32, 32, 256};
+  const unsigned compression = info.compression;
+  if (compression >= std::size(kLinesPerChunk)) return bad("unknown compression " + std::to_string(compression));
+  const int64_t chunks = (h + kLinesPerChunk[compression] - 1) / kLinesPerChunk[compression];
+  const int64_t tableStart = info.tableStart;
+  if (chunks > (int64_t(1) << 22) || tableStart + chunks * 8 > int64_t(fileSize))
+    return bad("the chunk offset table (" + std::to_string(chunks) + " chunks) does not fit in the file");
+  std::vector<uint64_t> offsets(static_cast<size_t>(chunks));
+  in.seekg(tableStart);
+  in.read(reinterpret_cast<char*>(offsets.data()), std::streamsize(chunks * 8));
+  if (!in) return bad("the chunk offset table cannot be read");
+  const uint64_t end = uint64_t(fileSize), dataStart = uint64_t(tableStart + chunks * 8);
+  for (int64_t c = 0; c < chunks; ++c) {
+    const uint64_t at = offsets[size_t(c)];
+    int32_t chunkHead[2] = {0, 0};
+    if (at < dataStart || at > end - 8) return bad("chunk " + std::to_string(c) + " lies outside the file (incomplete file?)");
+    in.seekg(std::streamoff(at));
+    in.read(reinterpret_cast<char*>(chunkHead), 8);
+    if (!in || chunkHead[1] < 0 || uint64_t(chunkHead[1]) > end - at - 8)
+      return bad("chunk " + std::to_string(c) + " claims " + std::to_string(chunkHead[1]) + " bytes, beyond the file's " +
+                 std::to_string(fileSize));
   }
   return {};
 }
 
 Result<Image> loadExr(const std::string& path, const ImageLimits& limits) {
   {
-    int64_t hw = 0, hh = 0;
-    if (auto r = exrHeaderCheck(path, hw, hh); !r) return r.error();
+    int64_t hw = 0, hh = 0, fileSize = 0;
+    ExrLayout layout;
+    if (auto r = exrHeaderCheck(path, hw, hh, fileSize, layout); !r) return r.error();
     if (hw <= 0 || hh <= 0) return makeError(ErrorCode::ParseError, "EXR '" + path + "' has an empty data window");
     if (limits.maxSide && (hw > int64_t(limits.maxSide) || hh > int64_t(limits.maxSide)))
       return tooLargeError("EXR", path, uint64_t(hw), uint64_t(hh), limits);
+    // A compressed file can hold far more pixels than bytes, but not without bound for a
+    // texture: zlib's deflate tops out near 1032:1, and a lookup texture is never a constant
+    // image. A few hundred bytes claiming 4096² pixels made OpenEXR allocate 800 MB (fuzzing,
+    // docs/RELIABILITY.md): for a texture (limits.maxSide set), at least 2 bytes per pixel (one
+    // half channel) must fit in 1024 × the file's size, or in 4 MiB. (PIZ's run codes can beat
+    // 1024:1 on a constant frame, so other images are not bounded this way.)
+    const uint64_t minBytes = uint64_t(hw) * uint64_t(hh) * 2;
+    const uint64_t allowed = std::max<uint64_t>(uint64_t(4) << 20, uint64_t(fileSize) * 1024);
+    if (limits.maxSide && minBytes > allowed)
+      return makeError(ErrorCode::ParseError, "EXR '" + path + "': the data window (" + std::to_string(hw) + "x" +
+                                                  std::to_string(hh) + ") holds more pixels than a " +
+                                                  std::to_string(fileSize) + "-byte file can encode");
+    if (auto r = exrChunkCheck(path, hh, fileSize, layout); !r) return r.error();
     if (uint64_t(hw) * uint64_t(hh) > kMaxSamples)
       return makeError(ErrorCode::OutOfMemory, "EXR '" + path + "' is larger than 2^28 samples");
   }
