@@ -60,12 +60,18 @@ endif()
 add_executable(ar_fuzz_seeds write_seeds.cpp)
 target_link_libraries(ar_fuzz_seeds PRIVATE ar_loaders)
 
-# The loader mutation and regression tests (tests/test_loader_mutation.cpp) on these sources
-# alone: `make test` builds them with ASan + UBSan (build-sanitize-loaders/) and runs them after
-# the normal suite, a sanitizer pass over every loader in a minute or two of build.
+# The loader mutation and regression tests (tests/test_loader_mutation.cpp) and the render
+# graph's planner tests (tests/test_graph_plan.cpp: ordering, culling, lifetimes, aliasing,
+# barriers, the declaration checks; no device) on these sources alone: `make test` builds them
+# with ASan + UBSan (build-sanitize-loaders/) and runs them after the normal suite, a sanitizer
+# pass over every loader and the graph in a few minutes of build.
 find_package(GTest QUIET)
-if(GTest_FOUND)
-  add_executable(ar_loader_tests ${AR_ROOT}/tests/test_loader_mutation.cpp)
+find_path(VOLK_INCLUDE_DIR volk.h)
+if(GTest_FOUND AND VOLK_INCLUDE_DIR)
+  add_executable(ar_loader_tests ${AR_ROOT}/tests/test_loader_mutation.cpp ${AR_ROOT}/tests/test_graph_plan.cpp
+                                 ${AR_ROOT}/engine/graph/render_graph.cpp ${AR_ROOT}/engine/graph/access.cpp)
+  target_include_directories(ar_loader_tests PRIVATE ${VOLK_INCLUDE_DIR})
+  target_compile_options(ar_loader_tests PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
   target_link_libraries(ar_loader_tests PRIVATE ar_loaders GTest::gtest GTest::gtest_main)
   target_compile_definitions(ar_loader_tests PRIVATE AR_TEST_DATA_DIR="${AR_ROOT}/tests/data"
                                                      AR_SHARED_DATA_DIR="${AR_ROOT}/../shared/data")
