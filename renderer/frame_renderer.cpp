@@ -251,11 +251,15 @@ Result<void> FrameRenderer::setGeometry(const GBufferGeometry& geometry) {
 
 Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBuffer)>& before) {
   const VulkanContext& ctx = *impl_->ctx;
+  using Clock = std::chrono::steady_clock;
+  const auto t0 = Clock::now();
   AR_TRY(ctx.submitAndWait([&](VkCommandBuffer cmd) {
     if (before) before(cmd);
     graph_->record(cmd);
   }));
+  const auto t1 = Clock::now();
   RenderedFrame out;
+  out.submitMilliseconds = std::chrono::duration<double, std::milli>(t1 - t0).count();
   out.width = config_.width;
   out.height = config_.height;
   auto t = graph_->timings();
@@ -293,6 +297,7 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
     for (float v : ch.data)
       if (!std::isfinite(v))
         return makeError(ErrorCode::Internal, "channel '" + ch.name + "' holds a non-finite value (a pass left it unwritten?)");
+  out.readbackMilliseconds = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
   return out;
 }
 

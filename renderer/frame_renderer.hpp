@@ -48,6 +48,8 @@ struct RenderedFrame {
   std::vector<std::pair<Style, Image>> styles; ///< each rendered style as linear RGB
   std::vector<PassTiming> timings;             ///< per pass, GPU time
   double gpuMilliseconds = 0.0;                ///< sum of the pass timings
+  double submitMilliseconds = 0.0;             ///< host: record, submit and wait for the graph
+  double readbackMilliseconds = 0.0;           ///< host: copying the requested images back and splitting channels
 };
 
 class FrameRenderer {

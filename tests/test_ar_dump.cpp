@@ -122,6 +122,40 @@ TEST(ArDump, TurntableChannelsAndStylesSelectWhatIsWritten) {
   fs::remove_all(dir);
 }
 
+// The writers' speed options change how the files are compressed, never what they hold, and
+// the run reports where a frame's time went.
+TEST(ArDump, CompressionChoicesKeepTheDataAndTheStageBreakdownIsPrinted) {
+  std::vector<ar::ExrFrame> frames;
+  std::vector<std::string> pngs;
+  for (const char* opts : {"--exr-compression zip --exr-zip-level 9 --png-compression 9 --threads 0",
+                           "--exr-compression piz --png-compression 0 --threads 2",
+                           "--exr-compression none --png-compression 1"}) {
+    const std::string dir = tempDir("compression");
+    const ToolRun r = runDump("-o " + dir + " --width 40 --height 24 --style cel " + opts);
+    ASSERT_EQ(r.exitCode, 0) << opts << ": " << r.err;
+    EXPECT_NE(r.out.find("ar-dump: per frame: render "), std::string::npos) << r.out;
+    for (const char* stage : {"readback ", "PNG ", "EXR ", "other "}) EXPECT_NE(r.out.find(stage), std::string::npos) << r.out;
+    auto f = ar::readExrFrame(dir + "/frame_0000.exr");
+    ASSERT_TRUE(f) << f.error().describe();
+    frames.push_back(std::move(*f));
+    auto png = ar::loadImage(dir + "/frame_0000_cel.png");
+    ASSERT_TRUE(png) << png.error().describe();
+    pngs.emplace_back(reinterpret_cast<const char*>(png->pixels.data()), png->pixels.size() * sizeof(float));
+    fs::remove_all(dir);
+  }
+  EXPECT_EQ(frames[0].compression, ar::ExrCompression::Zip);
+  EXPECT_EQ(frames[1].compression, ar::ExrCompression::Piz);
+  EXPECT_EQ(frames[2].compression, ar::ExrCompression::None);
+  for (size_t k = 1; k < frames.size(); ++k) {
+    ASSERT_EQ(frames[k].channels.size(), frames[0].channels.size());
+    for (size_t c = 0; c < frames[0].channels.size(); ++c) {
+      EXPECT_EQ(frames[k].channels[c].name, frames[0].channels[c].name);
+      EXPECT_EQ(frames[k].channels[c].data, frames[0].channels[c].data) << frames[0].channels[c].name << ": lossless";
+    }
+    EXPECT_EQ(pngs[k], pngs[0]) << "PNG " << k << ": same pixels at every zlib level";
+  }
+}
+
 TEST(ArDump, ExportsBuiltinTextures) {
   const std::string dir = tempDir("textures");
   const ToolRun r = runDump("--export-textures -o " + dir);
@@ -236,6 +270,10 @@ INSTANTIATE_TEST_SUITE_P(
         // A 261 KB PNG of 16384x16384: refused from its header, not decoded (5.3 GB) and uploaded.
         BadCase{"oversized_arm", std::string("-o $OUT --arm ") + AR_TEST_DATA_DIR + "/fuzz/png/16384x16384-gray.png", "", "4096x4096"},
         BadCase{"sigma_out_of_range", "-o $OUT --sigma 100", "", "sigma"},
+        BadCase{"lossy_exr_compression", "-o $OUT --exr-compression dwaa", "", "none, rle, zips, zip, piz"},
+        BadCase{"exr_zip_level", "-o $OUT --exr-zip-level 0", "", "--exr-zip-level 0"},
+        BadCase{"png_level", "-o $OUT --png-compression 12", "", "--png-compression 12"},
+        BadCase{"writer_threads", "-o $OUT --threads -3", "", "--threads -3"},
         BadCase{"negative_alpha", "-o $OUT --alpha -1", "", "alpha"},
         BadCase{"alpha_not_a_number", "-o $OUT --alpha lots", "", "alpha"},
         BadCase{"bad_light", "-o $OUT --light 1,2", "", "--light"},

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <png.h>
 #include <unistd.h>
 
@@ -15,6 +17,7 @@
 
 #include "engine/image/exr_writer.hpp"
 #include "engine/image/image_io.hpp"
+#include "tests/support/random_gbuffer.hpp"
 
 namespace fs = std::filesystem;
 using namespace ar;
@@ -188,6 +191,39 @@ TEST_F(ImageIo, Png8RoundTripWithinHalfCode) {
     for (std::size_t i = 0; i < img.pixels.size(); ++i)
       ASSERT_NEAR(back->pixels[i], img.pixels[i], 0.5 / 255 + 1e-7);
   }
+}
+
+// The 8-bit sRGB path looks the code up in a step table instead of a pow per sample; it must
+// give, for every float, the code of the formula: quantize(srgbEncode(v)) rounded to nearest.
+// Checked on random values, on the floats next to every step (where a table can be off by
+// one) and on out-of-range and NaN samples.
+TEST_F(ImageIo, Png8SrgbCodesEqualTheFormulaForEveryFloat) {
+  std::vector<float> values = {0.0f, -0.0f, -1.0f, 1.0f, 2.0f, 1e-30f, std::nanf(""), INFINITY, -INFINITY, 0.0031308f};
+  std::mt19937 rng(test::freshSeed());
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (int i = 0; i < 20000; ++i) values.push_back(u(rng));
+  auto formula = [](float v) {
+    const double e = srgbEncode(v);
+    return int(std::lround(std::clamp(std::isnan(e) ? 0.0 : e, 0.0, 1.0) * 255.0));
+  };
+  // Every step of the formula: the floats on both sides of each code change, found by bisection.
+  for (int c = 1; c <= 255; ++c) {
+    float lo = 0.0f, hi = 1.0f;
+    for (int k = 0; k < 64; ++k) {
+      const float mid = lo + (hi - lo) / 2;
+      if (mid == lo || mid == hi) break;
+      (formula(mid) >= c ? hi : lo) = mid;
+    }
+    for (float v : {lo, hi, std::nextafter(lo, 0.0f), std::nextafter(hi, 1.0f)}) values.push_back(v);
+  }
+  Image img = Image::filled(uint32_t(values.size()), 1, 3);
+  for (size_t i = 0; i < values.size(); ++i)
+    for (int c = 0; c < 3; ++c) img.pixels[i * 3 + size_t(c)] = values[i];
+  ASSERT_TRUE(writePng8(path("codes.png"), img, true));
+  auto back = loadImage(path("codes.png"));
+  ASSERT_TRUE(back) << back.error().describe();
+  for (size_t i = 0; i < values.size(); ++i)
+    ASSERT_EQ(int(std::lround(back->pixels[i * 3] * 255.0f)), formula(values[i])) << "value " << values[i] << " (#" << i << ")";
 }
 
 TEST_F(ImageIo, SrgbEncodingFollowsIec61966AndSparesAlpha) {

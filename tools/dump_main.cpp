@@ -14,6 +14,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <CLI/CLI.hpp>
@@ -328,6 +329,10 @@ int main(int argc, char** argv) {
   bool resume = false, noPipelineCache = false;
   std::string curvatureDevice = "gpu", pipelineCachePath;
   bool exportTextures = false, validation = false;
+  std::string exrCompressionName = "zip";
+  int exrZipLevel = 1;  // fastest; the EXR of a 1080p frame with every channel grows about 10% (PERFORMANCE.md)
+  int pngLevel = 1;  // zlib's fastest (PERFORMANCE.md: the PNG time of a frame falls about 3x, files grow 20-30%)
+  int writerThreads = std::max(1, int(std::thread::hardware_concurrency()));
   const float kMaxSize = 16384.0f;
 
   app.add_option("mesh,--mesh", mesh, "mesh file (glTF/GLB, OBJ, PLY, OFF, STL); none = the built-in default scene");
@@ -394,6 +399,12 @@ int main(int argc, char** argv) {
   app.add_option("--preset", presetOption, "a figure of the paper (docs/FIGURES.md): " + dump::presetNames());
   app.add_option("--data", dataOption, "the shared data folder that presets read meshes from")->default_str(dataDir);
   app.add_flag("--list-presets", listPresets, "print every preset with the options it stands for, and exit");
+  app.add_option("--exr-compression", exrCompressionName, "EXR compression, lossless: none|rle|zips|zip|piz")
+      ->capture_default_str();
+  app.add_option("--exr-zip-level", exrZipLevel, "EXR zip/zips: zlib level 1 (fastest) to 9 (smallest)")->capture_default_str();
+  app.add_option("--png-compression", pngLevel, "PNG zlib level 0 (fastest, largest) to 9 (smallest)")->capture_default_str();
+  app.add_option("--threads", writerThreads, "threads that compress an EXR frame's chunks (0 = the writing thread alone)")
+      ->capture_default_str();
   app.add_option("--device", device, "Vulkan device name substring");
   app.add_flag("--validation", validation, "enable the Khronos validation layer");
   app.add_flag("--export-textures", exportTextures, "write the built-in ARMs and X-Toon textures as 16-bit PNGs to -o DIR and exit");
@@ -403,6 +414,12 @@ int main(int argc, char** argv) {
     if (e.get_exit_code() == 0) return app.exit(e);
     return fail(std::string(e.what()) + " (see --help)", 2);
   }
+  auto exrCompression = parseExrCompression(exrCompressionName);
+  if (!exrCompression) return fail(exrCompression.error().message + " (--exr-compression)", 2);
+  if (exrZipLevel < 1 || exrZipLevel > 9) return fail("--exr-zip-level " + std::to_string(exrZipLevel) + " is outside 1..9", 2);
+  if (pngLevel < 0 || pngLevel > 9) return fail("--png-compression " + std::to_string(pngLevel) + " is outside 0..9", 2);
+  if (writerThreads < 0 || writerThreads > 256) return fail("--threads " + std::to_string(writerThreads) + " is outside 0..256", 2);
+  setExrWriterThreads(writerThreads);
 
   if (listPresets) {
     for (const auto& p : dump::presets()) {
@@ -725,6 +742,9 @@ int main(int argc, char** argv) {
 
   const auto tStart = std::chrono::steady_clock::now();
   double gpuMs = 0.0;
+  struct {
+    double submit = 0, readback = 0, png = 0, exr = 0;
+  } stages;  // summed over the rendered frames, ms
   uint32_t rendered = 0, skipped = 0;
   const uint32_t todo = lastFrame - firstFrame + 1;
   for (uint32_t f = firstFrame; f <= lastFrame; ++f) {
@@ -767,6 +787,9 @@ int main(int argc, char** argv) {
     if (!recordError.message.empty()) return fail(recordError);
     if (!rf) return fail(rf.error());
     gpuMs += rf->gpuMilliseconds;
+    stages.submit += rf->submitMilliseconds;
+    stages.readback += rf->readbackMilliseconds;
+    const auto tWrite = std::chrono::steady_clock::now();
     // A frame's files appear together: each is written (atomically) under a `.part` name,
     // then all are renamed to their final names, the EXR last. A frame is complete when its
     // EXR exists; --resume and the start-up scan remove `.part` files of an interrupted run.
@@ -777,18 +800,25 @@ int main(int argc, char** argv) {
     };
     for (const auto& [style, img] : rf->styles) {
       const std::string png = (fs::path(out) / frameName(f, (std::string("_") + styleName(style) + ".png").c_str())).string();
-      if (auto r = writePng8(png + ".part", img, /*srgbEncode=*/true); !r) {
+      if (auto r = writePng8(png + ".part", img, /*srgbEncode=*/true, pngLevel); !r) {
         discardStaged();
         return fail(r.error().message);
       }
       staged.emplace_back(png + ".part", png);
     }
     const std::string exr = (fs::path(out) / frameName(f, ".exr")).string();
-    if (auto r = writeExrFrame(exr + ".part", exrFrameOf(*rf, cfg, *cam, f, anim ? &time : nullptr)); !r) {
+    const auto tPng = std::chrono::steady_clock::now();
+    ExrFrame exrFrame = exrFrameOf(*rf, cfg, *cam, f, anim ? &time : nullptr);
+    exrFrame.compression = *exrCompression;
+    exrFrame.zipLevel = exrZipLevel;
+    if (auto r = writeExrFrame(exr + ".part", exrFrame); !r) {
       discardStaged();
       return fail(r.error().message);
     }
     staged.emplace_back(exr + ".part", exr);
+    const auto tExr = std::chrono::steady_clock::now();
+    stages.png += std::chrono::duration<double, std::milli>(tPng - tWrite).count();
+    stages.exr += std::chrono::duration<double, std::milli>(tExr - tPng).count();
     for (const auto& [part, fin] : staged) {
       std::error_code ec;
       fs::rename(part, fin, ec);
@@ -851,8 +881,16 @@ int main(int argc, char** argv) {
       if (auto r = writeFileAtomically(coherenceCsv, csv); !r) return fail(r.error().message);
     }
   }
-  if (rendered)
-    std::printf("ar-dump: %.1f ms per frame (graph timestamps %.1f ms), setup %.2f s\n", 1000.0 * total / rendered,
-                gpuMs / rendered, prep);
+  if (rendered) {
+    const double n = rendered, wall = 1000.0 * total / n;
+    std::printf("ar-dump: %.1f ms per frame (graph timestamps %.1f ms), setup %.2f s\n", wall, gpuMs / n, prep);
+    // Where a frame's time goes (host clock): the graph's submission until it completes, the
+    // read-back of the requested channels, the PNG and EXR encoding, and the rest (camera,
+    // animation, renames, coherence).
+    const double other = wall - (stages.submit + stages.readback + stages.png + stages.exr) / n;
+    std::printf("ar-dump: per frame: render %.1f ms, readback %.1f ms, PNG %.1f ms, EXR %.1f ms (%s, %d thread%s), other %.1f ms\n",
+                stages.submit / n, stages.readback / n, stages.png / n, stages.exr / n, exrCompressionName.c_str(),
+                writerThreads, writerThreads == 1 ? "" : "s", other);
+  }
   return 0;
 }

@@ -15,11 +15,27 @@
 #include <OpenEXR/ImfMatrixAttribute.h>
 #include <OpenEXR/ImfOutputFile.h>
 #include <OpenEXR/ImfStringAttribute.h>
+#include <OpenEXR/ImfThreading.h>
 #include <OpenEXR/ImfVecAttribute.h>
 
 #include "engine/image/atomic_write.hpp"
 
 namespace ar {
+
+namespace {
+constexpr const char* kCompressionNames[] = {"none", "rle", "zips", "zip", "piz"};
+}
+
+Result<ExrCompression> parseExrCompression(std::string_view name) {
+  for (size_t i = 0; i < std::size(kCompressionNames); ++i)
+    if (name == kCompressionNames[i]) return static_cast<ExrCompression>(i);
+  return makeError(ErrorCode::InvalidArgument,
+                   "EXR compression '" + std::string(name) + "' is not one of none, rle, zips, zip, piz (lossless)");
+}
+
+const char* exrCompressionName(ExrCompression c) { return kCompressionNames[static_cast<size_t>(c)]; }
+
+void setExrWriterThreads(int threads) { Imf::setGlobalThreadCount(threads < 0 ? 0 : threads); }
 
 const ExrChannel* ExrFrame::channel(std::string_view name) const {
   for (const auto& c : channels)
@@ -89,7 +105,11 @@ Result<void> writeExrFrame(const std::string& path, const ExrFrame& frame) {
   tf.fd = -1;
   try {
     Imf::Header header(int(frame.width), int(frame.height));
-    header.compression() = Imf::ZIP_COMPRESSION;
+    static constexpr Imf::Compression kCompression[] = {Imf::NO_COMPRESSION, Imf::RLE_COMPRESSION,
+                                                        Imf::ZIPS_COMPRESSION, Imf::ZIP_COMPRESSION,
+                                                        Imf::PIZ_COMPRESSION};
+    header.compression() = kCompression[static_cast<size_t>(frame.compression)];
+    if (frame.zipLevel >= 1 && frame.zipLevel <= 9) header.zipCompressionLevel() = frame.zipLevel;
     Imf::FrameBuffer fb;
     for (const auto& c : frame.channels) {
       header.channels().insert(c.name, Imf::Channel(Imf::FLOAT));
@@ -135,6 +155,13 @@ Result<ExrFrame> readExrFrame(const std::string& path) {
       return makeError(ErrorCode::OutOfMemory, "EXR '" + path + "' is too large");
     ExrFrame frame;
     frame.width = uint32_t(w);
+    switch (header.compression()) {
+      case Imf::NO_COMPRESSION: frame.compression = ExrCompression::None; break;
+      case Imf::RLE_COMPRESSION: frame.compression = ExrCompression::Rle; break;
+      case Imf::ZIPS_COMPRESSION: frame.compression = ExrCompression::Zips; break;
+      case Imf::PIZ_COMPRESSION: frame.compression = ExrCompression::Piz; break;
+      default: frame.compression = ExrCompression::Zip; break;
+    }
     frame.height = uint32_t(h);
     Imf::FrameBuffer fb;
     for (auto it = header.channels().begin(); it != header.channels().end(); ++it) {

@@ -33,10 +33,24 @@ struct ExrAttribute {
   ExrAttributeValue value;
 };
 
+/// The lossless OpenEXR compressions a frame may be written with (the lossy PXR24, B44 and
+/// DWA would change the float32 data of the exchange format).
+enum class ExrCompression : uint8_t { None, Rle, Zips, Zip, Piz };
+
+/// "none", "rle", "zips", "zip", "piz"; InvalidArgument naming the choices otherwise.
+Result<ExrCompression> parseExrCompression(std::string_view name);
+const char* exrCompressionName(ExrCompression c);
+
+/// Threads of OpenEXR's global pool, which compresses the chunks of a frame in parallel
+/// (0 = in the calling thread). Process-wide.
+void setExrWriterThreads(int threads);
+
 /// A whole frame: shape, channels and header attributes.
 struct ExrFrame {
   uint32_t width = 0;
   uint32_t height = 0;
+  ExrCompression compression = ExrCompression::Zip;  ///< on write; on read, the file's (if lossless)
+  int zipLevel = -1;  ///< on write, zip/zips: zlib level 1 (fastest) to 9, −1 = OpenEXR's default
   std::vector<ExrChannel> channels;     ///< on read: in the file's order (OpenEXR sorts by name)
   std::vector<ExrAttribute> attributes; ///< on read: every attribute of the five types above,
                                         ///< including standard ones (e.g. pixelAspectRatio)
@@ -47,8 +61,8 @@ struct ExrFrame {
   const ExrAttribute* attribute(std::string_view name) const;
 };
 
-/// Writes `frame` as a scanline OpenEXR file, every channel FLOAT (32 bit), ZIP compression
-/// (lossless), data window (0,0)–(width−1,height−1). Atomic (atomic_write.hpp).
+/// Writes `frame` as a scanline OpenEXR file, every channel FLOAT (32 bit), `frame.compression`
+/// (lossless; ZIP by default), data window (0,0)–(width−1,height−1). Atomic (atomic_write.hpp).
 /// Errors: InvalidArgument (empty shape, a channel of the wrong size, an empty, duplicate or
 /// reserved name — `channels`, `compression`, `dataWindow`, `displayWindow`, `lineOrder`,
 /// `pixelAspectRatio`, `screenWindowCenter`, `screenWindowWidth`, `tiles`, `type`, `name`,

@@ -296,8 +296,37 @@ uint16_t quantize(float v, double maxCode) {
   return static_cast<uint16_t>(std::lround(c * maxCode));
 }
 
-bool writePngCore(PngState& st, const Image& img, int bitDepth) {
+// quantize(srgbEncode(v), 255) without a pow per sample (it was most of a 1080p PNG's time):
+// both steps are monotone in v, so the code is a step function of v whose 255 steps are found
+// once, by bisection over the ordered bit patterns of the floats in (0, 1) with the exact
+// function itself; the result is the same code for every float.
+png_byte srgbCode8(float v) {
+  static const std::array<float, 255> steps = [] {
+    std::array<float, 255> t{};
+    auto code = [](float x) { return quantize(srgbEncode(x), 255.0); };
+    for (int c = 1; c <= 255; ++c) {
+      uint32_t lo = 0, hi = 0x3f800000u;  // bit patterns of 0 and 1; code(1) = 255 >= c
+      while (lo + 1 < hi) {
+        const uint32_t mid = lo + (hi - lo) / 2;
+        float x;
+        std::memcpy(&x, &mid, 4);
+        if (code(x) >= c) hi = mid;
+        else lo = mid;
+      }
+      std::memcpy(&t[size_t(c - 1)], &hi, 4);  // the smallest float whose code is >= c
+    }
+    return t;
+  }();
+  if (!(v > 0.0f)) return 0;  // 0, negative or NaN
+  return png_byte(std::upper_bound(steps.begin(), steps.end(), v) - steps.begin());
+}
+
+bool writePngCore(PngState& st, const Image& img, int bitDepth, int zlibLevel) {
   if (setjmp(png_jmpbuf(st.png))) return false;
+  if (zlibLevel >= 0) png_set_compression_level(st.png, zlibLevel);
+  // libpng's adaptive choice tries all five filters on every row; at the fast levels the Sub
+  // filter alone is most of the gain at a fraction of the time.
+  if (zlibLevel >= 0 && zlibLevel <= 3) png_set_filter(st.png, 0, PNG_FILTER_SUB);
   static constexpr int kTypes[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
                                    PNG_COLOR_TYPE_RGB_ALPHA};
   png_init_io(st.png, st.file);
@@ -309,7 +338,7 @@ bool writePngCore(PngState& st, const Image& img, int bitDepth) {
   return true;
 }
 
-Result<void> writePng(const std::string& path, const Image& img, bool encode, int bitDepth) {
+Result<void> writePng(const std::string& path, const Image& img, bool encode, int bitDepth, int zlibLevel) {
   if (!img.valid() || img.channels > 4)
     return makeError(ErrorCode::InvalidArgument, "cannot write '" + path + "': image must be non-empty with 1-4 channels");
   if (img.width > 0x7fffffffu || img.height > 0x7fffffffu)
@@ -322,17 +351,25 @@ Result<void> writePng(const std::string& path, const Image& img, bool encode, in
   const std::size_t rowBytes = std::size_t(img.width) * img.channels * bytesPerSample;
   const double maxCode = bitDepth == 16 ? 65535.0 : 255.0;
   st.data.resize(rowBytes * img.height);
-  for (std::size_t i = 0, n = img.sampleCount(); i < n; ++i) {
-    float v = img.pixels[i];
-    if (encode && (i % img.channels) < colorChannels) v = srgbEncode(v);
-    const uint16_t q = quantize(v, maxCode);
-    if (bitDepth == 16) {
-      st.data[2 * i] = png_byte(q >> 8);
-      st.data[2 * i + 1] = png_byte(q & 0xff);
-    } else {
-      st.data[i] = png_byte(q);
+  const bool fast8 = encode && bitDepth == 8;
+  const std::size_t pixels = std::size_t(img.width) * img.height;
+  for (std::size_t p = 0, i = 0; p < pixels; ++p)
+    for (uint32_t c = 0; c < img.channels; ++c, ++i) {
+      float v = img.pixels[i];
+      const bool colour = c < colorChannels;
+      if (fast8 && colour) {
+        st.data[i] = srgbCode8(v);
+        continue;
+      }
+      if (encode && colour) v = srgbEncode(v);
+      const uint16_t q = quantize(v, maxCode);
+      if (bitDepth == 16) {
+        st.data[2 * i] = png_byte(q >> 8);
+        st.data[2 * i + 1] = png_byte(q & 0xff);
+      } else {
+        st.data[i] = png_byte(q);
+      }
     }
-  }
   st.rows.resize(img.height);
   for (uint32_t y = 0; y < img.height; ++y) st.rows[y] = st.data.data() + y * rowBytes;
 
@@ -347,7 +384,7 @@ Result<void> writePng(const std::string& path, const Image& img, bool encode, in
   tf.fd = -1; // owned by the FILE now
   st.png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &st, pngError, pngWarning);
   if (st.png) st.info = png_create_info_struct(st.png);
-  bool ok = st.png && st.info && writePngCore(st, img, bitDepth);
+  bool ok = st.png && st.info && writePngCore(st, img, bitDepth, zlibLevel);
   if (st.png) png_destroy_write_struct(&st.png, st.info ? &st.info : nullptr);
   ok = (std::fflush(st.file) == 0) && ok;
   ok = (std::fclose(st.file) == 0) && ok;
@@ -397,12 +434,14 @@ Result<Image> loadImage(const std::string& path, const ImageLimits& limits) {
   return makeError(ErrorCode::ParseError, "'" + path + "' is neither a PNG nor an OpenEXR image (or is truncated)");
 }
 
-Result<void> writePng16(const std::string& path, const Image& image, bool encode) {
-  return writePng(path, image, encode, 16);
+Result<void> writePng16(const std::string& path, const Image& image, bool encode, int zlibLevel) {
+  if (zlibLevel < -1 || zlibLevel > 9) return makeError(ErrorCode::InvalidArgument, "PNG zlib level must be -1..9");
+  return writePng(path, image, encode, 16, zlibLevel);
 }
 
-Result<void> writePng8(const std::string& path, const Image& image, bool encode) {
-  return writePng(path, image, encode, 8);
+Result<void> writePng8(const std::string& path, const Image& image, bool encode, int zlibLevel) {
+  if (zlibLevel < -1 || zlibLevel > 9) return makeError(ErrorCode::InvalidArgument, "PNG zlib level must be -1..9");
+  return writePng(path, image, encode, 8, zlibLevel);
 }
 
 } // namespace ar

@@ -49,11 +49,12 @@ Result<Image> loadImage(const std::string& path, const ImageLimits& limits);
 /// colour type. With `srgbEncode` the colour channels (not alpha) are passed through
 /// ar::srgbEncode before quantization. Quantization rounds to nearest: the reloaded value of
 /// a sample v in [0, 1] differs from it by at most 0.5/65535.
-/// Errors: InvalidArgument (bad shape), IoError (folder missing or unwritable, disk full).
-Result<void> writePng16(const std::string& path, const Image& image, bool srgbEncode);
+/// `zlibLevel` 0 (store) to 9 (smallest), −1 = zlib's default (6); the data are the same.
+/// Errors: InvalidArgument (bad shape or level), IoError (folder missing or unwritable, disk full).
+Result<void> writePng16(const std::string& path, const Image& image, bool srgbEncode, int zlibLevel = -1);
 
 /// As writePng16, 8 bits per sample (error at most 0.5/255).
-Result<void> writePng8(const std::string& path, const Image& image, bool srgbEncode);
+Result<void> writePng8(const std::string& path, const Image& image, bool srgbEncode, int zlibLevel = -1);
 
 /// The sRGB encoding curve of IEC 61966-2-1 applied to a linear value: 12.92·x below
 /// 0.0031308, 1.055·x^(1/2.4) − 0.055 above; input clamped to [0, 1].

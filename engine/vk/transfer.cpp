@@ -1,5 +1,7 @@
 #include "engine/vk/transfer.hpp"
 
+#include <functional>
+
 #include <cstring>
 #include <memory>
 
@@ -71,8 +73,11 @@ Result<void> uploadImage(const VulkanContext& ctx, VkImage image, VkFormat forma
   return ctx.submitAndWait(record);
 }
 
-Result<std::vector<uint8_t>> readbackImage(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t w,
-                                           uint32_t h, const ExternalState& state) {
+namespace {
+// Copies the image into a fresh staging buffer, waits, and hands the mapped bytes to `take`
+// (which copies them out once, into whatever element type the caller wants).
+Result<void> readbackImageInto(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t w, uint32_t h,
+                               const ExternalState& state, const std::function<void(const void*, size_t)>& take) {
   auto need = imageBytes(format, w, h);
   if (!need) return need.error();
   auto staging = Buffer::create(ctx, *need, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::Readback);
@@ -105,8 +110,18 @@ Result<std::vector<uint8_t>> readbackImage(const VulkanContext& ctx, VkImage ima
   });
   if (!r) return r.error();
   staging->invalidate();
-  std::vector<uint8_t> out(*need);
-  std::memcpy(out.data(), staging->mapped(), *need);
+  take(staging->mapped(), size_t(*need));
+  return {};
+}
+} // namespace
+
+Result<std::vector<uint8_t>> readbackImage(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t w,
+                                           uint32_t h, const ExternalState& state) {
+  std::vector<uint8_t> out;
+  AR_TRY(readbackImageInto(ctx, image, format, w, h, state, [&](const void* p, size_t n) {
+    out.resize(n);
+    std::memcpy(out.data(), p, n);
+  }));
   return out;
 }
 
@@ -115,10 +130,11 @@ Result<std::vector<float>> readbackImageFloat(const VulkanContext& ctx, VkImage 
   if (format != VK_FORMAT_R32_SFLOAT && format != VK_FORMAT_R32G32_SFLOAT && format != VK_FORMAT_R32G32B32A32_SFLOAT &&
       format != VK_FORMAT_D32_SFLOAT)
     return makeError(ErrorCode::InvalidArgument, "readbackImageFloat needs a 32-bit float format");
-  auto bytes = readbackImage(ctx, image, format, w, h, state);
-  if (!bytes) return bytes.error();
-  std::vector<float> out(bytes->size() / sizeof(float));
-  std::memcpy(out.data(), bytes->data(), bytes->size());
+  std::vector<float> out;
+  AR_TRY(readbackImageInto(ctx, image, format, w, h, state, [&](const void* p, size_t n) {
+    out.resize(n / sizeof(float));
+    std::memcpy(out.data(), p, n);
+  }));
   return out;
 }
 
