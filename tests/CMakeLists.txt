@@ -3,9 +3,13 @@ include(GoogleTest)
 
 # One executable for every test file; tests/support holds shared fixtures and the
 # double-precision CPU references of SPEC.md.
+# tests/reference_passes holds the descriptor's stages as separate passes (smoothing, normal
+# gradients, curvedness, combining; their kernels in tests/glsl): each is tested alone against
+# the double reference, and the chain's fused passes are checked against them.
 file(GLOB AR_TEST_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
+  ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/reference_passes/*.cpp)
 # The ARM canvas tests need the viewer core library (tools/CMakeLists.txt, AR_BUILD_TOOLS).
 if(NOT TARGET ar_viewer_core)
   list(FILTER AR_TEST_SOURCES EXCLUDE REGEX "/test_arm_canvas\\.cpp$")

@@ -30,6 +30,8 @@
 // must fail them.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -41,13 +43,13 @@
 
 #include "engine/graph/compiled_graph.hpp"
 #include "engine/vk/transfer.hpp"
-#include "passes/curvature_smooth_pass.hpp"
-#include "passes/curvedness_pass.hpp"
+#include "tests/reference_passes/curvature_smooth_pass.hpp"
+#include "tests/reference_passes/curvedness_pass.hpp"
 #include "passes/descriptor_chain.hpp"
-#include "passes/descriptor_combine_pass.hpp"
+#include "tests/reference_passes/descriptor_combine_pass.hpp"
 #include "passes/gaussian_taps.hpp"
 #include "passes/lod_blend_pass.hpp"
-#include "passes/normal_gradient_pass.hpp"
+#include "tests/reference_passes/normal_gradient_pass.hpp"
 #include "tests/support/gpu_fixture.hpp"
 #include "tests/support/gpu_gbuffer.hpp"
 #include "tests/support/random_gbuffer.hpp"
@@ -449,6 +451,52 @@ TEST_F(GpuTest, ChainMatchesReferenceAtOneScale) {
     const ref::Descriptor want = ref::descriptor(gb, p);
     checkScale(*o, want.levels[0], p, true);
     EXPECT_WITHIN(compare(o->sigma, 1, 0, want.sigma, [](int, int) { return 1e-6; }), "sigma");
+  }
+}
+
+// The chain's two passes per scale (ScaleDescriptorPass) compute the same sums in the same
+// order as the reference passes, each tested above against the double reference: equal to
+// the bit, on fresh random G-buffers with garbage in the background, at several σ.
+TEST_F(GpuTest, ScaleDescriptorPassEqualsTheReferencePassesBitForBit) {
+  for (const Case& c : kCases) {
+    const uint32_t seed = test::freshSeed();
+    SCOPED_TRACE(test::seedTrace(seed) + ", " + caseTrace(c));
+    const ref::GBuffer gb = freshGBuffer(c.w, c.h, seed, true);
+    DescriptorParams p = testParams();
+    p.sigma = c.sigma;
+    auto run = buildChain(ctx(), gb, p);
+    AR_ASSERT_OK(run);
+    auto o = recordAndRead(ctx(), *run);
+    AR_ASSERT_OK(o);
+
+    auto up = test::uploadGBuffer(ctx(), gb);
+    AR_ASSERT_OK(up);
+    auto taps = GaussianTaps::create(ctx(), c.sigma);
+    AR_ASSERT_OK(taps);
+    auto smooth = CurvatureSmoothPass::create(ctx(), *taps, p);
+    AR_ASSERT_OK(smooth);
+    auto gradient = NormalGradientPass::create(ctx(), *taps);
+    AR_ASSERT_OK(gradient);
+    auto fused = FusedCurvednessPass::create(ctx(), *taps, p);
+    AR_ASSERT_OK(fused);
+    RenderGraph g(static_cast<uint32_t>(c.w), static_cast<uint32_t>(c.h));
+    const GBufferImages gi = up->import(g);
+    const ImageHandle k = (*smooth)->addTo(g, {gi.curvature}).smoothed;
+    const auto f = (*fused)->addTo(g, {(*gradient)->addHorizontalTo(g, {gi.normal}), k});
+    for (ImageHandle h : {k, f.lambda, f.L, f.S}) g.markOutput(h);
+    auto cg = CompiledGraph::compile(ctx(), std::move(g), kPoison);
+    AR_ASSERT_OK(cg);
+    AR_ASSERT_OK(ctx().submitAndWait([&](VkCommandBuffer cmd) { (*cg)->record(cmd); }));
+    const std::pair<ImageHandle, const std::vector<float>*> want[] = {{k, &o->k}, {f.lambda, &o->lambda}, {f.L, &o->L}, {f.S, &o->S}};
+    const char* names[] = {"k1s,k2s", "lambda", "L", "S"};
+    for (int i = 0; i < 4; ++i) {
+      auto r = readOutput(**cg, want[i].first);
+      AR_ASSERT_OK(r);
+      ASSERT_EQ(r->size(), want[i].second->size());
+      size_t differ = 0;
+      for (size_t j = 0; j < r->size(); ++j) differ += std::memcmp(&(*r)[j], &(*want[i].second)[j], sizeof(float)) != 0;
+      EXPECT_EQ(differ, 0u) << names[i] << ": values that differ in their bits";
+    }
   }
 }
 

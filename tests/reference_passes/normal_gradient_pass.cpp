@@ -1,4 +1,6 @@
-#include "passes/normal_gradient_pass.hpp"
+#include "tests/reference_passes/normal_gradient_pass.hpp"
+
+#include "tests/support/gpu_fixture.hpp"
 
 namespace ar {
 
@@ -13,9 +15,11 @@ Result<std::unique_ptr<NormalGradientPass>> NormalGradientPass::create(const Vul
   std::unique_ptr<NormalGradientPass> pass(new NormalGradientPass());
   pass->taps_ = std::move(taps);
   const SpecConstant spec[] = {pass->taps_->radiusConstant()};
-  auto h = ComputeKernel::create(ctx, "normal_gradient_h.comp", kFilterBindings, 0, spec);
+  auto h = ComputeKernel::createFromCode(ctx, test::testShader("normal_gradient_h.comp"), "normal_gradient_h.comp",
+                                        kFilterBindings, 0, spec);
   if (!h) return h.error();
-  auto v = ComputeKernel::create(ctx, "normal_gradient_v.comp", kFilterBindings, 0, spec);
+  auto v = ComputeKernel::createFromCode(ctx, test::testShader("normal_gradient_v.comp"), "normal_gradient_v.comp",
+                                        kFilterBindings, 0, spec);
   if (!v) return v.error();
   pass->horizontal_ = std::move(*h);
   pass->vertical_ = std::move(*v);

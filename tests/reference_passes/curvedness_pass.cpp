@@ -1,4 +1,6 @@
-#include "passes/curvedness_pass.hpp"
+#include "tests/reference_passes/curvedness_pass.hpp"
+
+#include "tests/support/gpu_fixture.hpp"
 
 #include <cmath>
 
@@ -13,7 +15,8 @@ Result<std::unique_ptr<CurvednessPass>> CurvednessPass::create(const VulkanConte
   AR_TRY(pass->setParams(params));
   constexpr VkDescriptorType bindings[] = {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
                                            VK_DESCRIPTOR_TYPE_STORAGE_IMAGE};
-  auto k = ComputeKernel::create(ctx, "curvedness.comp", bindings, sizeof(Push));
+  auto k = ComputeKernel::createFromCode(ctx, test::testShader("curvedness.comp"), "curvedness.comp",
+                                        bindings, sizeof(Push));
   if (!k) return k.error();
   pass->kernel_ = std::move(*k);
   return pass;
@@ -69,7 +72,8 @@ Result<std::unique_ptr<FusedCurvednessPass>> FusedCurvednessPass::create(const V
                                            VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
                                            VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE};
   const SpecConstant spec[] = {pass->taps_->radiusConstant()};
-  auto k = ComputeKernel::create(ctx, "normal_gradient_v_fused.comp", bindings, sizeof(Push), spec);
+  auto k = ComputeKernel::createFromCode(ctx, test::testShader("normal_gradient_v_fused.comp"), "normal_gradient_v_fused.comp",
+                                        bindings, sizeof(Push), spec);
   if (!k) return k.error();
   pass->kernel_ = std::move(*k);
   return pass;

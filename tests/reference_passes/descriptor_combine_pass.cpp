@@ -1,4 +1,6 @@
-#include "passes/descriptor_combine_pass.hpp"
+#include "tests/reference_passes/descriptor_combine_pass.hpp"
+
+#include "tests/support/gpu_fixture.hpp"
 
 namespace ar {
 
@@ -9,7 +11,8 @@ Result<std::unique_ptr<DescriptorCombinePass>> DescriptorCombinePass::create(con
   AR_TRY(pass->setParams(params));
   constexpr VkDescriptorType bindings[] = {VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, VK_DESCRIPTOR_TYPE_STORAGE_IMAGE,
                                            VK_DESCRIPTOR_TYPE_STORAGE_IMAGE};
-  auto k = ComputeKernel::create(ctx, "descriptor_combine.comp", bindings, sizeof(Push));
+  auto k = ComputeKernel::createFromCode(ctx, test::testShader("descriptor_combine.comp"), "descriptor_combine.comp",
+                                        bindings, sizeof(Push));
   if (!k) return k.error();
   pass->kernel_ = std::move(*k);
   return pass;

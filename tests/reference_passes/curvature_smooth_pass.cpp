@@ -1,4 +1,6 @@
-#include "passes/curvature_smooth_pass.hpp"
+#include "tests/reference_passes/curvature_smooth_pass.hpp"
+
+#include "tests/support/gpu_fixture.hpp"
 
 namespace ar {
 
@@ -15,9 +17,11 @@ Result<std::unique_ptr<CurvatureSmoothPass>> CurvatureSmoothPass::create(const V
   pass->taps_ = std::move(taps);
   AR_TRY(pass->setParams(params));
   const SpecConstant spec[] = {pass->taps_->radiusConstant()};
-  auto h = ComputeKernel::create(ctx, "curvature_smooth_h.comp", kFilterBindings, sizeof(Push), spec);
+  auto h = ComputeKernel::createFromCode(ctx, test::testShader("curvature_smooth_h.comp"), "curvature_smooth_h.comp",
+                                        kFilterBindings, sizeof(Push), spec);
   if (!h) return h.error();
-  auto v = ComputeKernel::create(ctx, "curvature_smooth_v.comp", kFilterBindings, 0, spec);
+  auto v = ComputeKernel::createFromCode(ctx, test::testShader("curvature_smooth_v.comp"), "curvature_smooth_v.comp",
+                                        kFilterBindings, 0, spec);
   if (!v) return v.error();
   pass->horizontal_ = std::move(*h);
   pass->vertical_ = std::move(*v);
