@@ -5,6 +5,7 @@
 #include "engine/descriptor/params.hpp"
 #include "engine/graph/compiled_graph.hpp"
 #include "engine/vk/transfer.hpp"
+#include "passes/compute_pass.hpp"
 
 namespace ar {
 
@@ -57,28 +58,10 @@ std::string scaledName(const char* base, float sigma) {
 void addFilterPass(RenderGraph& graph, const std::string& name, ComputeKernel& kernel, const GaussianTaps& taps,
                    FilterAxis axis, ImageHandle src, ImageHandle dst, const void* push,
                    uint32_t pushBytes) {
-  const GaussianTaps* table = &taps;
-  ComputeKernel* k = &kernel;
-  auto set = std::make_shared<VkDescriptorSet>(VK_NULL_HANDLE);  // owned by this graph's closures
-  graph.addPass(name, PassType::Compute)
-      .read(src, Access::StorageReadCompute)
-      .write(dst, Access::StorageWriteCompute)
-      .onSetup([k, table, set, src, dst](PassResources& res) -> Result<void> {
-        auto s = k->allocateSet(res.descriptors());
-        if (!s) return s.error();
-        *set = *s;
-        k->writeImage(*set, 0, res.view(src));
-        k->writeImage(*set, 1, res.view(dst));
-        k->writeBuffer(*set, 2, table->buffer());
-        return {};
-      })
-      .onRecord([k, set, dst, axis, push, pushBytes](PassRecordContext& rc) {
-        const VkExtent2D e = rc.extent(dst);
-        if (axis == FilterAxis::Horizontal)
-          k->dispatch(rc.cmd(), *set, push, pushBytes, horizontalGroupsX(e.width), groupCount(e.height, kWorkgroupEdge));
-        else
-          k->dispatch(rc.cmd(), *set, push, pushBytes, groupCount(e.width, kWorkgroupEdge), verticalGroupsY(e.height));
-      });
+  const bool h = axis == FilterAxis::Horizontal;
+  addComputePass(graph, name, kernel,
+                 {KernelBinding::reads(0, src), KernelBinding::writes(1, dst), KernelBinding::uniform(2, taps.buffer())},
+                 {dst, h ? uint32_t(kFilterBlock) : 1u, h ? 1u : uint32_t(kFilterBlock)}, push, pushBytes);
 }
 
 } // namespace ar

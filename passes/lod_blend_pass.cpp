@@ -1,5 +1,7 @@
 #include "passes/lod_blend_pass.hpp"
 
+#include "passes/compute_pass.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -77,27 +79,9 @@ Result<ImageHandle> LodBlendPass::addTargetSigma(RenderGraph& graph, const Sigma
   const ImageHandle sigma = graph.createImage("sigma", {VK_FORMAT_R32_SFLOAT});
   const ImageHandle map = params_.lod == LodMode::Map ? in.sigmaMap : ImageHandle{};
   const ImageHandle curvature = in.curvature;
-  // The set belongs to the graph being declared: its closures own it, so a rebuilt graph
-  // (resize) leaves nothing behind in the pass object.
-  auto set = std::make_shared<VkDescriptorSet>(VK_NULL_HANDLE);
-  PassBuilder b = graph.addPass("LodSigma", PassType::Compute);
-  b.read(curvature, Access::StorageReadCompute);
-  if (map.valid()) b.read(map, Access::StorageReadCompute);
-  b.write(sigma, Access::StorageWriteCompute)
-      .onSetup([this, set, curvature, map, sigma](PassResources& res) -> Result<void> {
-        auto s = sigmaKernel_.allocateSet(res.descriptors());
-        if (!s) return s.error();
-        *set = *s;
-        sigmaKernel_.writeImage(*set, 0, res.view(curvature));
-        if (map.valid()) sigmaKernel_.writeImage(*set, 1, res.view(map));
-        sigmaKernel_.writeImage(*set, 2, res.view(sigma));
-        return {};
-      })
-      .onRecord([this, set, sigma](PassRecordContext& rc) {
-        const VkExtent2D e = rc.extent(sigma);
-        sigmaKernel_.dispatch(rc.cmd(), *set, &sigmaPush_, sizeof(SigmaPush), groupCount(e.width, kWorkgroupEdge),
-                              groupCount(e.height, kWorkgroupEdge));
-      });
+  std::vector<KernelBinding> bindings = {KernelBinding::reads(0, curvature), KernelBinding::writes(2, sigma)};
+  if (map.valid()) bindings.push_back(KernelBinding::reads(1, map));
+  addComputePass(graph, "LodSigma", sigmaKernel_, std::move(bindings), {sigma}, &sigmaPush_, sizeof(SigmaPush));
   return sigma;
 }
 
@@ -111,29 +95,10 @@ Result<ImageHandle> LodBlendPass::addBlend(RenderGraph& graph, const std::string
     return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": levels must be RG32F or R32F");
   ComputeKernel* kernel = format == VK_FORMAT_R32G32_SFLOAT ? &blendRG_ : &blendR_;
   const ImageHandle out = graph.createImage(name, {format});
-  std::vector<ImageHandle> lv(levels.begin(), levels.end());
-  // The set belongs to the graph being declared: its closures own it, so a rebuilt graph
-  // (resize) leaves nothing behind in the pass object.
-  auto set = std::make_shared<VkDescriptorSet>(VK_NULL_HANDLE);
-  PassBuilder b = graph.addPass("LodBlend." + name, PassType::Compute);
-  b.read(sigma, Access::StorageReadCompute);
-  for (ImageHandle l : lv) b.read(l, Access::StorageReadCompute);
-  b.write(out, Access::StorageWriteCompute)
-      .onSetup([kernel, set, sigma, lv, out](PassResources& res) -> Result<void> {
-        auto s = kernel->allocateSet(res.descriptors());
-        if (!s) return s.error();
-        *set = *s;
-        kernel->writeImage(*set, 0, res.view(sigma));
-        for (uint32_t j = 0; j < kMaxLevels; ++j)  // unused bindings repeat the last level
-          kernel->writeImage(*set, 1 + j, res.view(lv[std::min<size_t>(j, lv.size() - 1)]));
-        kernel->writeImage(*set, 1 + kMaxLevels, res.view(out));
-        return {};
-      })
-      .onRecord([this, kernel, set, out](PassRecordContext& rc) {
-        const VkExtent2D e = rc.extent(out);
-        kernel->dispatch(rc.cmd(), *set, &blendPush_, sizeof(BlendPush), groupCount(e.width, kWorkgroupEdge),
-                         groupCount(e.height, kWorkgroupEdge));
-      });
+  std::vector<KernelBinding> bindings = {KernelBinding::reads(0, sigma), KernelBinding::writes(1 + kMaxLevels, out)};
+  for (uint32_t j = 0; j < kMaxLevels; ++j)  // unused bindings repeat the last level
+    bindings.push_back(KernelBinding::reads(1 + j, levels[std::min<size_t>(j, levels.size() - 1)]));
+  addComputePass(graph, "LodBlend." + name, *kernel, std::move(bindings), {out}, &blendPush_, sizeof(BlendPush));
   return out;
 }
 
