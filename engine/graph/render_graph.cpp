@@ -163,271 +163,333 @@ struct SyncState {
 
 VkDeviceSize alignUp(VkDeviceSize v, VkDeviceSize a) { return a ? (v + a - 1) / a * a : v; }
 
-} // namespace
-
-Result<GraphPlan> planGraph(const RenderGraph& g, const std::function<MemoryNeeds(uint32_t)>& needs,
-                            const PlanOptions& options) {
-  const auto& images = g.images();
-  const auto& passes = g.passes();
-  const uint32_t nPasses = static_cast<uint32_t>(passes.size());
-  const uint32_t nImages = static_cast<uint32_t>(images.size());
+// planGraph's stages, in order, over one shared state.
+struct Planner {
+  const RenderGraph& g;
+  const std::vector<ImageDecl>& images;
+  const std::vector<PassDecl>& passes;
+  const uint32_t nPasses, nImages;
   GraphPlan plan;
-  plan.culled.assign(nPasses, true);
-  plan.lifetimes.assign(nImages, Lifetime{});
-  plan.placements.assign(nImages, Placement{});
-  plan.usage.assign(nImages, 0);
+  std::vector<std::vector<MergedUse>> uses;
+  std::vector<std::set<uint32_t>> deps;              // passes each pass must follow
+  std::vector<std::vector<uint32_t>> writers, readers;  // per image, in declaration order
+  std::vector<SyncState> state;                       // per image, while walking the order
 
-  std::vector<std::vector<MergedUse>> uses(nPasses);
-  for (uint32_t p = 0; p < nPasses; ++p) {
-    auto m = mergeUses(g, passes[p]);
-    if (!m) return m.error();
-    uses[p] = std::move(*m);
-    if (passes[p].type != PassType::Raster && (!passes[p].colorAttachments.empty() || passes[p].hasDepth))
-      return makeError(ErrorCode::InvalidGraph, "pass '" + passes[p].name + "' has attachments but is not a raster pass");
+  explicit Planner(const RenderGraph& graph)
+      : g(graph), images(graph.images()), passes(graph.passes()), nPasses(uint32_t(passes.size())),
+        nImages(uint32_t(images.size())), uses(nPasses), deps(nPasses), writers(nImages), readers(nImages),
+        state(nImages) {
+    plan.culled.assign(nPasses, true);
+    plan.lifetimes.assign(nImages, Lifetime{});
+    plan.placements.assign(nImages, Placement{});
+    plan.usage.assign(nImages, 0);
+  }
+
+  // Each pass's uses, merged per image and checked against the access table.
+  Result<void> mergeAll() {
+    for (uint32_t p = 0; p < nPasses; ++p) {
+      auto m = mergeUses(g, passes[p]);
+      if (!m) return m.error();
+      uses[p] = std::move(*m);
+      if (passes[p].type != PassType::Raster && (!passes[p].colorAttachments.empty() || passes[p].hasDepth))
+        return makeError(ErrorCode::InvalidGraph, "pass '" + passes[p].name + "' has attachments but is not a raster pass");
+    }
+    return {};
   }
 
   // Dependencies: writers of an image in declaration order; readers after every writer.
-  std::vector<std::set<uint32_t>> deps(nPasses);
-  std::vector<std::vector<uint32_t>> writers(nImages), readers(nImages);
-  for (uint32_t p = 0; p < nPasses; ++p)
-    for (const MergedUse& u : uses[p]) {
-      if (u.writes) writers[u.image].push_back(p);
-      else readers[u.image].push_back(p);
+  void dependencies() {
+    for (uint32_t p = 0; p < nPasses; ++p)
+      for (const MergedUse& u : uses[p]) {
+        if (u.writes) writers[u.image].push_back(p);
+        else readers[u.image].push_back(p);
+      }
+    for (uint32_t i = 0; i < nImages; ++i) {
+      for (size_t k = 1; k < writers[i].size(); ++k) deps[writers[i][k]].insert(writers[i][k - 1]);
+      for (uint32_t r : readers[i])
+        for (uint32_t w : writers[i]) deps[r].insert(w);
     }
-  for (uint32_t i = 0; i < nImages; ++i) {
-    for (size_t k = 1; k < writers[i].size(); ++k) deps[writers[i][k]].insert(writers[i][k - 1]);
-    for (uint32_t r : readers[i])
-      for (uint32_t w : writers[i]) deps[r].insert(w);
   }
 
-  // Culling: walk back from the roots.
-  std::vector<uint32_t> stack;
-  for (uint32_t p = 0; p < nPasses; ++p) {
-    bool root = passes[p].sideEffect;
-    for (const MergedUse& u : uses[p])
-      if (u.writes && (images[u.image].imported || images[u.image].output)) root = true;
-    if (root) stack.push_back(p);
-  }
-  while (!stack.empty()) {
-    const uint32_t p = stack.back();
-    stack.pop_back();
-    if (!plan.culled[p]) continue;
-    plan.culled[p] = false;
-    for (uint32_t d : deps[p])
-      if (plan.culled[d]) stack.push_back(d);
+  // Culling: walk back from the roots (passes with side effects, writers of imported or
+  // output images).
+  void cull() {
+    std::vector<uint32_t> stack;
+    for (uint32_t p = 0; p < nPasses; ++p) {
+      bool root = passes[p].sideEffect;
+      for (const MergedUse& u : uses[p])
+        if (u.writes && (images[u.image].imported || images[u.image].output)) root = true;
+      if (root) stack.push_back(p);
+    }
+    while (!stack.empty()) {
+      const uint32_t p = stack.back();
+      stack.pop_back();
+      if (!plan.culled[p]) continue;
+      plan.culled[p] = false;
+      for (uint32_t d : deps[p])
+        if (plan.culled[d]) stack.push_back(d);
+    }
   }
 
   // Every image a live pass reads must be produced by a live pass or imported.
-  for (uint32_t p = 0; p < nPasses; ++p) {
-    if (plan.culled[p]) continue;
-    for (const MergedUse& u : uses[p])
-      if (u.reads && !u.writes && writers[u.image].empty() && !images[u.image].imported)
-        return makeError(ErrorCode::InvalidGraph, "pass '" + passes[p].name + "' reads image '" + images[u.image].name +
-                                                      "' that no pass writes");
+  Result<void> checkReadsAreProduced() const {
+    for (uint32_t p = 0; p < nPasses; ++p) {
+      if (plan.culled[p]) continue;
+      for (const MergedUse& u : uses[p])
+        if (u.reads && !u.writes && writers[u.image].empty() && !images[u.image].imported)
+          return makeError(ErrorCode::InvalidGraph, "pass '" + passes[p].name + "' reads image '" + images[u.image].name +
+                                                        "' that no pass writes");
+    }
+    return {};
   }
 
   // Execution order: Kahn's algorithm, ties broken by declaration order.
-  std::vector<uint32_t> indegree(nPasses, 0);
-  std::vector<std::vector<uint32_t>> users(nPasses);
-  for (uint32_t p = 0; p < nPasses; ++p) {
-    if (plan.culled[p]) continue;
-    for (uint32_t d : deps[p]) {
-      ++indegree[p];
-      users[d].push_back(p);
+  Result<void> orderPasses() {
+    std::vector<uint32_t> indegree(nPasses, 0);
+    std::vector<std::vector<uint32_t>> users(nPasses);
+    for (uint32_t p = 0; p < nPasses; ++p) {
+      if (plan.culled[p]) continue;
+      for (uint32_t d : deps[p]) {
+        ++indegree[p];
+        users[d].push_back(p);
+      }
     }
-  }
-  std::priority_queue<uint32_t, std::vector<uint32_t>, std::greater<>> ready;
-  uint32_t live = 0;
-  for (uint32_t p = 0; p < nPasses; ++p)
-    if (!plan.culled[p]) {
-      ++live;
-      if (indegree[p] == 0) ready.push(p);
-    }
-  while (!ready.empty()) {
-    const uint32_t p = ready.top();
-    ready.pop();
-    plan.order.push_back(p);
-    for (uint32_t u : users[p])
-      if (--indegree[u] == 0) ready.push(u);
-  }
-  if (plan.order.size() != live) {
-    std::string names;
+    std::priority_queue<uint32_t, std::vector<uint32_t>, std::greater<>> ready;
+    uint32_t live = 0;
     for (uint32_t p = 0; p < nPasses; ++p)
-      if (!plan.culled[p] && indegree[p] > 0) names += (names.empty() ? "" : ", ") + passes[p].name;
-    return makeError(ErrorCode::InvalidGraph, "the passes form a dependency cycle: " + names);
+      if (!plan.culled[p]) {
+        ++live;
+        if (indegree[p] == 0) ready.push(p);
+      }
+    while (!ready.empty()) {
+      const uint32_t p = ready.top();
+      ready.pop();
+      plan.order.push_back(p);
+      for (uint32_t u : users[p])
+        if (--indegree[u] == 0) ready.push(u);
+    }
+    if (plan.order.size() != live) {
+      std::string names;
+      for (uint32_t p = 0; p < nPasses; ++p)
+        if (!plan.culled[p] && indegree[p] > 0) names += (names.empty() ? "" : ", ") + passes[p].name;
+      return makeError(ErrorCode::InvalidGraph, "the passes form a dependency cycle: " + names);
+    }
+    return {};
   }
 
-  // Lifetimes and usage.
-  for (uint32_t slot = 0; slot < plan.order.size(); ++slot)
-    for (const MergedUse& u : uses[plan.order[slot]]) {
-      Lifetime& lt = plan.lifetimes[u.image];
-      lt.first = std::min(lt.first, slot);
-      lt.last = std::max(lt.last, slot);
+  // Lifetimes (first and last slot of each image) and the usage flags its accesses need.
+  Result<void> lifetimesAndUsage() {
+    for (uint32_t slot = 0; slot < plan.order.size(); ++slot)
+      for (const MergedUse& u : uses[plan.order[slot]]) {
+        Lifetime& lt = plan.lifetimes[u.image];
+        lt.first = std::min(lt.first, slot);
+        lt.last = std::max(lt.last, slot);
+      }
+    for (uint32_t p = 0; p < nPasses; ++p)
+      for (const ImageUse& u : passes[p].uses) plan.usage[u.image.index] |= accessInfo(u.access).usage;
+    for (uint32_t i = 0; i < nImages; ++i) {
+      if (images[i].output) plan.usage[i] |= VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
+      if (images[i].imported && (plan.usage[i] & ~images[i].import.usage) && images[i].import.usage != 0)
+        return makeError(ErrorCode::InvalidGraph, "imported image '" + images[i].name +
+                                                      "' lacks a usage flag that its accesses need");
     }
-  for (uint32_t p = 0; p < nPasses; ++p)
-    for (const ImageUse& u : passes[p].uses) plan.usage[u.image.index] |= accessInfo(u.access).usage;
-  for (uint32_t i = 0; i < nImages; ++i) {
-    if (images[i].output) plan.usage[i] |= VK_IMAGE_USAGE_TRANSFER_SRC_BIT;
-    if (images[i].imported && (plan.usage[i] & ~images[i].import.usage) && images[i].import.usage != 0)
-      return makeError(ErrorCode::InvalidGraph, "imported image '" + images[i].name +
-                                                    "' lacks a usage flag that its accesses need");
+    return {};
   }
 
   // Placement of transients: largest first, lowest offset that collides with no image whose
   // lifetime overlaps, within a block of the same memory-type set.
-  std::vector<uint32_t> transients;
-  std::vector<MemoryNeeds> need(nImages);
-  for (uint32_t i = 0; i < nImages; ++i) {
-    if (images[i].imported || !plan.lifetimes[i].used()) continue;
-    need[i] = needs(i);
-    if (images[i].output) continue;
-    transients.push_back(i);
-    plan.unaliasedBytes += need[i].size;
-  }
-  std::stable_sort(transients.begin(), transients.end(), [&](uint32_t a, uint32_t b) { return need[a].size > need[b].size; });
-  std::vector<uint32_t> placed;
-  for (uint32_t i : transients) {
-    int block = -1;
-    for (size_t b = 0; b < plan.blocks.size(); ++b)
-      if (plan.blocks[b].memoryTypeBits == need[i].memoryTypeBits) block = static_cast<int>(b);
-    if (block < 0 || !options.aliasing) {
-      plan.blocks.push_back(MemoryBlock{0, need[i].memoryTypeBits});
-      block = static_cast<int>(plan.blocks.size() - 1);
+  void placeTransients(const std::function<MemoryNeeds(uint32_t)>& needs, const PlanOptions& options) {
+    std::vector<uint32_t> transients;
+    std::vector<MemoryNeeds> need(nImages);
+    for (uint32_t i = 0; i < nImages; ++i) {
+      if (images[i].imported || !plan.lifetimes[i].used()) continue;
+      need[i] = needs(i);
+      if (images[i].output) continue;
+      transients.push_back(i);
+      plan.unaliasedBytes += need[i].size;
     }
-    // Candidate offsets: 0 and the end of every conflicting range.
-    std::vector<std::pair<VkDeviceSize, VkDeviceSize>> busy;
-    for (uint32_t j : placed) {
-      if (plan.placements[j].block != block) continue;
-      const Lifetime &a = plan.lifetimes[i], &b = plan.lifetimes[j];
-      if (a.first <= b.last && b.first <= a.last)
-        busy.emplace_back(plan.placements[j].offset, plan.placements[j].offset + plan.placements[j].size);
-    }
-    std::vector<VkDeviceSize> candidates{0};
-    for (auto& r : busy) candidates.push_back(alignUp(r.second, need[i].alignment));
-    std::sort(candidates.begin(), candidates.end());
-    VkDeviceSize offset = 0;
-    for (VkDeviceSize c : candidates) {
-      bool fits = true;
-      for (auto& r : busy)
-        if (c < r.second && r.first < c + need[i].size) { fits = false; break; }
-      if (fits) { offset = c; break; }
-    }
-    plan.placements[i] = Placement{block, offset, need[i].size};
-    plan.blocks[block].size = std::max(plan.blocks[block].size, offset + need[i].size);
-    placed.push_back(i);
-  }
-  for (const MemoryBlock& b : plan.blocks) plan.transientBytes += b.size;
-
-  // Barriers.
-  std::vector<VkPipelineStageFlags2> lastStages(nImages, 0);
-  std::vector<VkAccessFlags2> lastWriteAccess(nImages, 0);
-  for (uint32_t slot = 0; slot < plan.order.size(); ++slot)
-    for (const MergedUse& u : uses[plan.order[slot]]) {
-      if (plan.lifetimes[u.image].last == slot) {
-        lastStages[u.image] |= u.stages;
-        if (u.writes) lastWriteAccess[u.image] |= u.access & (VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT |
-                                                            VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT);
+    std::stable_sort(transients.begin(), transients.end(), [&](uint32_t a, uint32_t b) { return need[a].size > need[b].size; });
+    std::vector<uint32_t> placed;
+    for (uint32_t i : transients) {
+      int block = -1;
+      for (size_t b = 0; b < plan.blocks.size(); ++b)
+        if (plan.blocks[b].memoryTypeBits == need[i].memoryTypeBits) block = static_cast<int>(b);
+      if (block < 0 || !options.aliasing) {
+        plan.blocks.push_back(MemoryBlock{0, need[i].memoryTypeBits});
+        block = static_cast<int>(plan.blocks.size() - 1);
       }
+      // Candidate offsets: 0 and the end of every conflicting range.
+      std::vector<std::pair<VkDeviceSize, VkDeviceSize>> busy;
+      for (uint32_t j : placed) {
+        if (plan.placements[j].block != block) continue;
+        const Lifetime &a = plan.lifetimes[i], &b = plan.lifetimes[j];
+        if (a.first <= b.last && b.first <= a.last)
+          busy.emplace_back(plan.placements[j].offset, plan.placements[j].offset + plan.placements[j].size);
+      }
+      std::vector<VkDeviceSize> candidates{0};
+      for (auto& r : busy) candidates.push_back(alignUp(r.second, need[i].alignment));
+      std::sort(candidates.begin(), candidates.end());
+      VkDeviceSize offset = 0;
+      for (VkDeviceSize c : candidates) {
+        bool fits = true;
+        for (auto& r : busy)
+          if (c < r.second && r.first < c + need[i].size) { fits = false; break; }
+        if (fits) { offset = c; break; }
+      }
+      plan.placements[i] = Placement{block, offset, need[i].size};
+      plan.blocks[block].size = std::max(plan.blocks[block].size, offset + need[i].size);
+      placed.push_back(i);
     }
+    for (const MemoryBlock& b : plan.blocks) plan.transientBytes += b.size;
+  }
 
-  std::vector<SyncState> state(nImages);
-  plan.barriers.resize(plan.order.size());
-  for (uint32_t slot = 0; slot < plan.order.size(); ++slot) {
-    const uint32_t p = plan.order[slot];
-    for (const MergedUse& u : uses[p]) {
-      const ImageDecl& img = images[u.image];
-      SyncState& s = state[u.image];
-      PlannedBarrier b;
-      b.image = u.image;
-      b.dstStages = u.stages;
-      b.dstAccess = u.access;
-      b.newLayout = u.layout;
-      bool emit = false;
-      if (!s.touched) {
-        s.touched = true;
-        if (img.imported) {
-          b.oldLayout = img.import.initial.layout;
-          b.srcStages = img.import.initial.stages;
-          b.srcAccess = img.import.initial.access;
-          emit = true;
-        } else {
-          // Contents from before this recording are never needed: discard them, but order
-          // after the previous recording's (or an alias's) last use of the same memory.
-          if (u.reads && !u.writes)
-            return makeError(ErrorCode::InvalidGraph, "image '" + img.name + "' is read by pass '" + passes[p].name +
-                                                          "' before any pass writes it");
-          b.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-          for (uint32_t j = 0; j < nImages; ++j)
-            if (j == u.image || plan.aliases(j, u.image)) {
-              b.srcStages |= lastStages[j];
-              b.srcAccess |= lastWriteAccess[j];
-            }
-          if (img.output) {
-            b.srcStages |= img.outputState.stages;
-            b.srcAccess |= img.outputState.access & (VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT |
-                                                     VK_ACCESS_2_TRANSFER_WRITE_BIT | VK_ACCESS_2_MEMORY_WRITE_BIT);
-          }
-          emit = true;
+  // Barriers before each pass, from the access table and each image's synchronization state.
+  // Per image, the stages and writes of its last use in the order: the first use of an image
+  // (or of memory it aliases) in the next recording must wait for them.
+  void lastUses(std::vector<VkPipelineStageFlags2>& lastStages, std::vector<VkAccessFlags2>& lastWriteAccess) const {
+    for (uint32_t slot = 0; slot < plan.order.size(); ++slot)
+      for (const MergedUse& u : uses[plan.order[slot]]) {
+        if (plan.lifetimes[u.image].last == slot) {
+          lastStages[u.image] |= u.stages;
+          if (u.writes) lastWriteAccess[u.image] |= u.access & (VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT |
+                                                              VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT);
         }
-      } else if (s.layout != u.layout || u.writes) {
-        b.oldLayout = s.layout;
-        b.srcStages = s.writeStages | s.readStages;
-        b.srcAccess = s.writeAccess;
-        emit = true;
-      } else if (s.writeStages && ((u.stages & ~s.visibleStages) || (u.access & ~s.visibleAccess))) {
-        b.oldLayout = s.layout;
-        b.srcStages = s.writeStages;
-        b.srcAccess = s.writeAccess;
-        emit = true;
       }
-      if (emit) {
-        if (b.srcStages == 0) b.srcStages = VK_PIPELINE_STAGE_2_NONE;
-        plan.barriers[slot].push_back(b);
-      }
-      // Advance the state.
-      const bool transition = emit && b.oldLayout != b.newLayout;
-      if (u.writes) {
-        s.writeStages = u.stages;
-        s.writeAccess = u.access;
-        s.visibleStages = 0;
-        s.visibleAccess = 0;
-        s.readStages = 0;
+  }
+
+  // The barrier before pass `p`'s use `u`, if one is needed (`emit`); marks the image touched.
+  Result<void> barrierFor(uint32_t p, const MergedUse& u, const std::vector<VkPipelineStageFlags2>& lastStages,
+                          const std::vector<VkAccessFlags2>& lastWriteAccess, PlannedBarrier& b, bool& emit) {
+    const ImageDecl& img = images[u.image];
+    SyncState& s = state[u.image];
+    b.image = u.image;
+    b.dstStages = u.stages;
+    b.dstAccess = u.access;
+    b.newLayout = u.layout;
+    if (!s.touched) {
+      s.touched = true;
+      if (img.imported) {
+        b.oldLayout = img.import.initial.layout;
+        b.srcStages = img.import.initial.stages;
+        b.srcAccess = img.import.initial.access;
+        emit = true;
       } else {
-        if (transition) {
-          // The layout transition is a write that happens before u.stages.
-          s.writeStages = u.stages;
-          s.writeAccess = 0;
-          s.visibleStages = u.stages;
-          s.visibleAccess = u.access;
-          s.readStages = u.stages;
-        } else {
-          if (emit) {
-            s.visibleStages |= u.stages;
-            s.visibleAccess |= u.access;
+        // Contents from before this recording are never needed: discard them, but order
+        // after the previous recording's (or an alias's) last use of the same memory.
+        if (u.reads && !u.writes)
+          return makeError(ErrorCode::InvalidGraph, "image '" + img.name + "' is read by pass '" + passes[p].name +
+                                                        "' before any pass writes it");
+        b.oldLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+        for (uint32_t j = 0; j < nImages; ++j)
+          if (j == u.image || plan.aliases(j, u.image)) {
+            b.srcStages |= lastStages[j];
+            b.srcAccess |= lastWriteAccess[j];
           }
-          s.readStages |= u.stages;
+        if (img.output) {
+          b.srcStages |= img.outputState.stages;
+          b.srcAccess |= img.outputState.access & (VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT |
+                                                   VK_ACCESS_2_TRANSFER_WRITE_BIT | VK_ACCESS_2_MEMORY_WRITE_BIT);
         }
+        emit = true;
       }
-      s.layout = u.layout;
+    } else if (s.layout != u.layout || u.writes) {
+      b.oldLayout = s.layout;
+      b.srcStages = s.writeStages | s.readStages;
+      b.srcAccess = s.writeAccess;
+      emit = true;
+    } else if (s.writeStages && ((u.stages & ~s.visibleStages) || (u.access & ~s.visibleAccess))) {
+      b.oldLayout = s.layout;
+      b.srcStages = s.writeStages;
+      b.srcAccess = s.writeAccess;
+      emit = true;
     }
+    return {};
+  }
+
+  // The synchronization state after use `u` (with or without a barrier `b` before it).
+  static void advance(SyncState& s, const MergedUse& u, bool emit, const PlannedBarrier& b) {
+    const bool transition = emit && b.oldLayout != b.newLayout;
+    if (u.writes) {
+      s.writeStages = u.stages;
+      s.writeAccess = u.access;
+      s.visibleStages = 0;
+      s.visibleAccess = 0;
+      s.readStages = 0;
+    } else {
+      if (transition) {
+        // The layout transition is a write that happens before u.stages.
+        s.writeStages = u.stages;
+        s.writeAccess = 0;
+        s.visibleStages = u.stages;
+        s.visibleAccess = u.access;
+        s.readStages = u.stages;
+      } else {
+        if (emit) {
+          s.visibleStages |= u.stages;
+          s.visibleAccess |= u.access;
+        }
+        s.readStages |= u.stages;
+      }
+    }
+    s.layout = u.layout;
+  }
+
+  // Barriers before each pass, from the access table and each image's synchronization state.
+  Result<void> barriers() {
+    std::vector<VkPipelineStageFlags2> lastStages(nImages, 0);
+    std::vector<VkAccessFlags2> lastWriteAccess(nImages, 0);
+    lastUses(lastStages, lastWriteAccess);
+    plan.barriers.resize(plan.order.size());
+    for (uint32_t slot = 0; slot < plan.order.size(); ++slot) {
+      const uint32_t p = plan.order[slot];
+      for (const MergedUse& u : uses[p]) {
+        PlannedBarrier b;
+        bool emit = false;
+        AR_TRY(barrierFor(p, u, lastStages, lastWriteAccess, b, emit));
+        if (emit) {
+          if (b.srcStages == 0) b.srcStages = VK_PIPELINE_STAGE_2_NONE;
+          plan.barriers[slot].push_back(b);
+        }
+        advance(state[u.image], u, emit, b);
+      }
+    }
+    return {};
   }
 
   // Leave imported and output images in their promised state.
-  for (uint32_t i = 0; i < nImages; ++i) {
-    const ImageDecl& img = images[i];
-    if (!(img.imported || img.output) || !state[i].touched) continue;
-    const ExternalState& fin = img.imported ? img.import.final : img.outputState;
-    PlannedBarrier b;
-    b.image = i;
-    b.srcStages = state[i].writeStages | state[i].readStages;
-    b.srcAccess = state[i].writeAccess;
-    b.dstStages = fin.stages;
-    b.dstAccess = fin.access;
-    b.oldLayout = state[i].layout;
-    b.newLayout = fin.layout == VK_IMAGE_LAYOUT_UNDEFINED ? state[i].layout : fin.layout;
-    plan.finalBarriers.push_back(b);
+  void finalBarriers() {
+    for (uint32_t i = 0; i < nImages; ++i) {
+      const ImageDecl& img = images[i];
+      if (!(img.imported || img.output) || !state[i].touched) continue;
+      const ExternalState& fin = img.imported ? img.import.final : img.outputState;
+      PlannedBarrier b;
+      b.image = i;
+      b.srcStages = state[i].writeStages | state[i].readStages;
+      b.srcAccess = state[i].writeAccess;
+      b.dstStages = fin.stages;
+      b.dstAccess = fin.access;
+      b.oldLayout = state[i].layout;
+      b.newLayout = fin.layout == VK_IMAGE_LAYOUT_UNDEFINED ? state[i].layout : fin.layout;
+      plan.finalBarriers.push_back(b);
+    }
   }
-  return plan;
+};
+
+} // namespace
+
+Result<GraphPlan> planGraph(const RenderGraph& g, const std::function<MemoryNeeds(uint32_t)>& needs,
+                            const PlanOptions& options) {
+  Planner planner(g);
+  AR_TRY(planner.mergeAll());
+  planner.dependencies();
+  planner.cull();
+  AR_TRY(planner.checkReadsAreProduced());
+  AR_TRY(planner.orderPasses());
+  AR_TRY(planner.lifetimesAndUsage());
+  planner.placeTransients(needs, options);
+  AR_TRY(planner.barriers());
+  planner.finalBarriers();
+  return std::move(planner.plan);
 }
 
 } // namespace ar
