@@ -39,3 +39,13 @@ if(AR_BUILD_TESTS)
   target_compile_options(ar_bench_tests PRIVATE ${AR_WARNINGS})
   gtest_discover_tests(ar_bench_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 120)
 endif()
+
+# ar-bench --start: two child processes (cold caches, then warm), the table row and the JSON
+# figures (the values are timings, so only their presence and shape are checked).
+if(AR_BUILD_TESTS)
+  add_test(NAME ArBench.StartOfAFreshProcessColdAndWarm
+           COMMAND ar-bench --start --resolutions 64x64 --sigmas 2 --lod off --no-peer --no-curvature --repeats 1
+                   --warmup 0 --markdown /dev/stdout)
+  set_tests_properties(ArBench.StartOfAFreshProcessColdAndWarm PROPERTIES TIMEOUT 300 FAIL_REGULAR_EXPRESSION "error:|failed"
+    PASS_REGULAR_EXPRESSION "\\| 1280×720 \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9]+ KiB \\|")
+endif()

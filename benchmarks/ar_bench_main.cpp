@@ -12,6 +12,8 @@
 #include <CLI/CLI.hpp>
 
 #include <chrono>
+#include <cstdlib>
+#include <filesystem>
 #include <cstdio>
 #include <ctime>
 #include <fstream>
@@ -24,6 +26,9 @@
 #include "benchmarks/harness/bench_report.hpp"
 #include "benchmarks/harness/bench_run.hpp"
 #include "engine/mesh/prepare.hpp"
+#include "engine/scene/camera.hpp"
+#include "engine/scene/default_scene.hpp"
+#include "renderer/frame_renderer.hpp"
 #include "engine/vk/context.hpp"
 
 namespace {
@@ -73,9 +78,110 @@ bool writeFile(const std::string& path, const std::string& text) {
   return static_cast<bool>(out);
 }
 
+
+// --start's child: one fresh process's start, timed from main(): the context (with the
+// persistent pipeline cache named by AR_BENCH_PIPELINE_CACHE), the default scene's
+// preparation and frame graph, then the first frame. Prints one line for the parent.
+int startProbe(const std::string& resolution, std::chrono::steady_clock::time_point t0) {
+  auto res = parseResolution(resolution);
+  if (!res) {
+    fail(res.error().message);
+    return 2;
+  }
+  StandaloneOptions so;
+  so.validation = false;
+  so.pipelineCache = true;
+  if (const char* pc = std::getenv("AR_BENCH_PIPELINE_CACHE")) so.pipelineCachePath = pc;
+  auto ctx = VulkanContext::createStandalone(so);
+  if (!ctx) {
+    fail(ctx.error().describe());
+    return 3;
+  }
+  Mesh mesh = defaultSceneGeometry();
+  if (auto r = prepareMesh(mesh, PrepareOptions{}); !r) {
+    fail(r.error().describe());
+    return 3;
+  }
+  FrameConfig config;
+  config.width = res->w;
+  config.height = res->h;
+  config.descriptor.alphaMode = AlphaMode::Fixed;
+  config.descriptor.alpha = mesh.autoAlpha;
+  config.styles = {Style::Cel};
+  config.channels = {"S.X", "S.Y"};
+  auto renderer = FrameRenderer::create(**ctx, mesh, config);
+  if (!renderer) {
+    fail(renderer.error().describe());
+    return 3;
+  }
+  const glm::vec3 center = 0.5f * (mesh.boundsMin + mesh.boundsMax);
+  const float radius = std::max(0.5f * glm::length(mesh.boundsMax - mesh.boundsMin), 1e-6f);
+  auto camera = orbitCamera(center, radius, float(res->w) / float(res->h), OrbitParams{});
+  if (!camera) {
+    fail(camera.error().describe());
+    return 3;
+  }
+  (*renderer)->setCamera(*camera);
+  const auto t1 = std::chrono::steady_clock::now();
+  auto f = (*renderer)->render();
+  if (!f) {
+    fail(f.error().describe());
+    return 3;
+  }
+  const auto t2 = std::chrono::steady_clock::now();
+  std::printf("ar-bench-start-probe setup_ms=%.3f first_frame_ms=%.3f\n",
+              std::chrono::duration<double, std::milli>(t1 - t0).count(),
+              std::chrono::duration<double, std::milli>(t2 - t1).count());
+  return 0;
+}
+
+// Runs the probe as a child twice with one private cache folder: cold, then warm.
+Result<StartResult> measureStart(const std::string& self, const Resolution& res) {
+  namespace fs = std::filesystem;
+  std::string tmpl = (fs::temp_directory_path() / "ar-bench-start-XXXXXX").string();
+  if (!::mkdtemp(tmpl.data())) return makeError(ErrorCode::IoError, "cannot create a temporary folder for --start");
+  const fs::path dir = tmpl;
+  StartResult out;
+  out.width = res.w;
+  out.height = res.h;
+  const std::string size = std::to_string(res.w) + "x" + std::to_string(res.h);
+  for (int run = 0; run < 2; ++run) {
+    const std::string cmd = "env MESA_SHADER_CACHE_DIR='" + (dir / "mesa").string() + "' AR_BENCH_PIPELINE_CACHE='" +
+                            (dir / "pipelines.bin").string() + "' '" + self + "' --start-probe " + size + " 2>&1";
+    const auto t0 = std::chrono::steady_clock::now();
+    FILE* pipe = ::popen(cmd.c_str(), "r");
+    if (!pipe) return makeError(ErrorCode::IoError, "cannot run " + self);
+    std::string text;
+    char buf[512];
+    while (std::fgets(buf, sizeof buf, pipe)) text += buf;
+    const int status = ::pclose(pipe);
+    const double processMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    double setup = 0, first = 0;
+    const size_t at = text.find("ar-bench-start-probe ");
+    if (status != 0 || at == std::string::npos ||
+        std::sscanf(text.c_str() + at, "ar-bench-start-probe setup_ms=%lf first_frame_ms=%lf", &setup, &first) != 2) {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+      return makeError(ErrorCode::Internal, "the --start probe failed: " + text);
+    }
+    (run == 0 ? out.coldSetupMs : out.warmSetupMs) = setup;
+    (run == 0 ? out.coldFirstFrameMs : out.warmFirstFrameMs) = first;
+    (run == 0 ? out.coldProcessMs : out.warmProcessMs) = processMs;
+    if (run == 0) {
+      std::error_code ec;
+      for (const auto& e : fs::recursive_directory_iterator(dir, ec))
+        if (e.is_regular_file(ec)) out.shaderCacheBytes += e.file_size(ec);
+    }
+  }
+  std::error_code ec;
+  fs::remove_all(dir, ec);
+  return out;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
+  const auto processStart = std::chrono::steady_clock::now();
   CLI::App app{"ar-bench: times the Apparent Relief module against an OpenCV CPU peer"};
   bool quick = false, noPeer = false, noCurvature = false;
   std::string jsonPath, markdownPath, device;
@@ -98,6 +204,10 @@ int main(int argc, char** argv) {
   app.add_option("--styles", styles, "Style list: cel, cartoon, minimal, exaggerated, descriptor")->delimiter(',');
   app.add_flag("--no-peer", noPeer, "Do not run the OpenCV peer");
   app.add_flag("--no-curvature", noCurvature, "Do not time the curvature precompute");
+  bool start = false;
+  std::string startProbeSize;
+  app.add_flag("--start", start, "Time a fresh process's start and first frame, cold and warm caches (on by default with --quick and the full preset)");
+  app.add_option("--start-probe", startProbeSize, "(internal) the child process of --start")->group("");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -107,6 +217,7 @@ int main(int argc, char** argv) {
     return 2;
   }
 
+  if (!startProbeSize.empty()) return startProbe(startProbeSize, processStart);
   const bool custom = !resolutions.empty() || !sigmas.empty() || !lods.empty() || !meshes.empty() || !styles.empty();
   const std::string preset = custom ? "custom" : (quick ? "quick" : "full");
   RunSettings settings;
@@ -189,7 +300,7 @@ int main(int argc, char** argv) {
   report.date = utcNow();
   report.preset = preset;
   report.settings = settings;
-  const auto start = std::chrono::steady_clock::now();
+  const auto startTime = std::chrono::steady_clock::now();
 
   // Timing runs without the validation layer: it would dominate every figure.
   StandaloneOptions so;
@@ -281,7 +392,16 @@ int main(int argc, char** argv) {
             }
     }
   }
-  report.totalSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (start || !custom) {
+    std::cerr << "ar-bench: start of a fresh process, cold and warm caches\n";
+    auto st = measureStart(argv[0], Resolution{1280, 720});
+    if (st) report.start.push_back(*st);
+    else {
+      report.skipped.push_back({"start (cold/warm)", st.error().describe()});
+      ++failures;
+    }
+  }
+  report.totalSeconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - startTime).count();
 
   const std::string md = toMarkdown(report);
   if (!markdownPath.empty()) {

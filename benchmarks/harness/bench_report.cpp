@@ -121,6 +121,17 @@ std::string toJson(const BenchReport& r) {
   }
   o << "\n  ],\n";
 
+  o << "  \"start\": [";
+  for (size_t i = 0; i < r.start.size(); ++i) {
+    const StartResult& t = r.start[i];
+    o << (i ? "," : "") << "\n    {\"width\": " << t.width << ", \"height\": " << t.height
+      << ", \"cold_setup_ms\": " << t.coldSetupMs << ", \"cold_first_frame_ms\": " << t.coldFirstFrameMs
+      << ", \"warm_setup_ms\": " << t.warmSetupMs << ", \"warm_first_frame_ms\": " << t.warmFirstFrameMs
+      << ", \"cold_process_ms\": " << t.coldProcessMs << ", \"warm_process_ms\": " << t.warmProcessMs
+      << ", \"cache_bytes\": " << t.shaderCacheBytes << "}";
+  }
+  o << "\n  ],\n";
+
   o << "  \"skipped\": [";
   for (size_t i = 0; i < r.skipped.size(); ++i)
     o << (i ? "," : "") << "\n    {\"what\": " << str(r.skipped[i].what) << ", \"reason\": " << str(r.skipped[i].reason) << "}";
@@ -209,6 +220,19 @@ std::string toMarkdown(const BenchReport& r) {
       for (size_t j = 0; j < 2; ++j) o << " " << (j < c.ms.size() ? spread(c.ms[j]) : std::string("–")) << " |";
       const double su = c.ms.size() >= 2 && c.ms[1].median > 0.0 ? c.ms[0].median / c.ms[1].median : 0.0;
       o << " " << fixed(su, 2) << "× | " << (c.gpu ? spread(c.gpuMs) : std::string("–")) << " |\n";
+    }
+  }
+  if (!r.start.empty()) {
+    o << "\nStart of a fresh process (default scene, σ = 2, cel; each run a child process with a private Mesa "
+         "shader cache and pipeline cache: cold = both empty, warm = as the cold run left them), ms:\n\n";
+    o << "| resolution | cold setup | cold first frame | warm setup | warm first frame | warm ÷ cold (first frame) | "
+         "warm ÷ cold (process) | caches |\n|---|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const StartResult& t : r.start) {
+      o << "| " << t.width << "×" << t.height << " | " << fixed(t.coldSetupMs, 0) << " | " << fixed(t.coldFirstFrameMs, 0)
+        << " | " << fixed(t.warmSetupMs, 0) << " | " << fixed(t.warmFirstFrameMs, 0) << " | "
+        << fixed(t.coldFirstFrameMs > 0 ? t.warmFirstFrameMs / t.coldFirstFrameMs : 0.0, 2) << " | "
+        << fixed(t.coldProcessMs > 0 ? t.warmProcessMs / t.coldProcessMs : 0.0, 2) << " | "
+        << fixed(double(t.shaderCacheBytes) / 1024.0, 0) << " KiB |\n";
     }
   }
   if (!r.skipped.empty()) {

@@ -16,6 +16,18 @@ struct SkippedRow {
   std::string reason;
 };
 
+/// The start of a fresh process (ar-bench --start): the context, the default scene's
+/// preparation, the frame graph and its first frame, run twice in child processes with a
+/// private Mesa shader cache and pipeline cache, first empty (cold), then as the first run
+/// left them (warm).
+struct StartResult {
+  uint32_t width = 0, height = 0;
+  double coldSetupMs = 0, coldFirstFrameMs = 0;  ///< setup: context, mesh, graph compilation
+  double warmSetupMs = 0, warmFirstFrameMs = 0;
+  double coldProcessMs = 0, warmProcessMs = 0;   ///< the child process, start to exit
+  uint64_t shaderCacheBytes = 0;                  ///< what the cold run left in the caches
+};
+
 /// A whole run: how it was invoked, where, and what it measured.
 struct BenchReport {
   std::string command;   ///< the command line, as typed
@@ -26,6 +38,7 @@ struct BenchReport {
   std::vector<FrameResult> frames;
   std::vector<CurvatureResult> curvature;
   std::vector<SkippedRow> skipped;
+  std::vector<StartResult> start;  ///< empty unless measured
   double totalSeconds = 0.0;
 };
 
