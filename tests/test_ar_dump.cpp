@@ -134,7 +134,7 @@ TEST(ArDump, CompressionChoicesKeepTheDataAndTheStageBreakdownIsPrinted) {
     const ToolRun r = runDump("-o " + dir + " --width 40 --height 24 --style cel " + opts);
     ASSERT_EQ(r.exitCode, 0) << opts << ": " << r.err;
     EXPECT_NE(r.out.find("ar-dump: per frame: render "), std::string::npos) << r.out;
-    for (const char* stage : {"readback ", "PNG ", "EXR ", "other "}) EXPECT_NE(r.out.find(stage), std::string::npos) << r.out;
+    for (const char* stage : {"readback ", "waiting for the writer ", "PNG ", "EXR "}) EXPECT_NE(r.out.find(stage), std::string::npos) << r.out;
     auto f = ar::readExrFrame(dir + "/frame_0000.exr");
     ASSERT_TRUE(f) << f.error().describe();
     frames.push_back(std::move(*f));

@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <limits>
 #include <functional>
+#include <future>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -743,12 +744,86 @@ int main(int argc, char** argv) {
   const auto tStart = std::chrono::steady_clock::now();
   double gpuMs = 0.0;
   struct {
-    double submit = 0, readback = 0, png = 0, exr = 0;
+    double submit = 0, readback = 0, png = 0, exr = 0, wait = 0;
   } stages;  // summed over the rendered frames, ms
   uint32_t rendered = 0, skipped = 0;
   const uint32_t todo = lastFrame - firstFrame + 1;
+  // Frame N's files are written on a second thread while frame N+1 renders (the device, or
+  // lavapipe's threads, and the encoders overlap). At most one frame is in flight: its result
+  // is collected before the next one is handed over, and before the run ends; a failing run
+  // still waits for it (the future's destructor), so no frame is cut short by our own exit.
+  struct WriteJob {
+    RenderedFrame rf;
+    Camera cam;
+    uint32_t f = 0;
+    double time = 0.0;
+    bool animated = false;
+  };
+  auto writeFrame = [&](WriteJob job) -> Result<void> {
+      const auto tWrite = std::chrono::steady_clock::now();
+      // A frame's files appear together: each is written (atomically) under a `.part` name,
+      // then all are renamed to their final names, the EXR last. A frame is complete when its
+      // EXR exists; --resume and the start-up scan remove `.part` files of an interrupted run.
+      std::vector<std::pair<std::string, std::string>> staged;  // (part, final)
+      auto discardStaged = [&] {
+        std::error_code ec;
+        for (const auto& [part, fin] : staged) fs::remove(part, ec);
+      };
+      for (const auto& [style, img] : job.rf.styles) {
+        const std::string png = (fs::path(out) / frameName(job.f, (std::string("_") + styleName(style) + ".png").c_str())).string();
+        if (auto r = writePng8(png + ".part", img, /*srgbEncode=*/true, pngLevel); !r) {
+          discardStaged();
+          return r.error();
+        }
+        staged.emplace_back(png + ".part", png);
+      }
+      const std::string exr = (fs::path(out) / frameName(job.f, ".exr")).string();
+      const auto tPng = std::chrono::steady_clock::now();
+      ExrFrame exrFrame = exrFrameOf(job.rf, cfg, job.cam, job.f, job.animated ? &job.time : nullptr);
+      exrFrame.compression = *exrCompression;
+      exrFrame.zipLevel = exrZipLevel;
+      if (auto r = writeExrFrame(exr + ".part", exrFrame); !r) {
+        discardStaged();
+        return r.error();
+      }
+      staged.emplace_back(exr + ".part", exr);
+      const auto tExr = std::chrono::steady_clock::now();
+      stages.png += std::chrono::duration<double, std::milli>(tPng - tWrite).count();
+      stages.exr += std::chrono::duration<double, std::milli>(tExr - tPng).count();
+      for (const auto& [part, fin] : staged) {
+        std::error_code ec;
+        fs::rename(part, fin, ec);
+        if (ec) {
+          discardStaged();
+          return makeError(ErrorCode::IoError, "cannot rename " + part + " to " + fin + ": " + ec.message());
+        }
+        written.push_back(fin);
+      }
+      if (!viewList.empty()) {
+        auto v = writeViews(job.rf, cfg, viewList, out, job.f);
+        if (!v) return v.error();
+        written.insert(written.end(), v->begin(), v->end());
+      }
+    return {};
+  };
+  std::future<Result<void>> pending;
+  uint32_t pendingFrame = 0;
+  auto collect = [&]() -> Result<void> {
+    if (!pending.valid()) return {};
+    const auto t = std::chrono::steady_clock::now();
+    Result<void> r = pending.get();
+    stages.wait += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+    if (!r) return r;
+    ++rendered;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - tStart).count();
+    progress(tty, rendered + skipped, todo, elapsed, frameName(pendingFrame, ""));
+    return {};
+  };
   for (uint32_t f = firstFrame; f <= lastFrame; ++f) {
-    if (gInterrupted) return fail("interrupted after " + std::to_string(rendered) + " complete frames");
+    if (gInterrupted) {
+      (void)collect();
+      return fail("interrupted after " + std::to_string(rendered) + " complete frames");
+    }
     if (resume) {
       const auto files = frameFiles(f);
       if (std::all_of(files.begin(), files.end(), [](const std::string& p) { return fs::exists(p); })) {
@@ -789,50 +864,6 @@ int main(int argc, char** argv) {
     gpuMs += rf->gpuMilliseconds;
     stages.submit += rf->submitMilliseconds;
     stages.readback += rf->readbackMilliseconds;
-    const auto tWrite = std::chrono::steady_clock::now();
-    // A frame's files appear together: each is written (atomically) under a `.part` name,
-    // then all are renamed to their final names, the EXR last. A frame is complete when its
-    // EXR exists; --resume and the start-up scan remove `.part` files of an interrupted run.
-    std::vector<std::pair<std::string, std::string>> staged;  // (part, final)
-    auto discardStaged = [&] {
-      std::error_code ec;
-      for (const auto& [part, fin] : staged) fs::remove(part, ec);
-    };
-    for (const auto& [style, img] : rf->styles) {
-      const std::string png = (fs::path(out) / frameName(f, (std::string("_") + styleName(style) + ".png").c_str())).string();
-      if (auto r = writePng8(png + ".part", img, /*srgbEncode=*/true, pngLevel); !r) {
-        discardStaged();
-        return fail(r.error().message);
-      }
-      staged.emplace_back(png + ".part", png);
-    }
-    const std::string exr = (fs::path(out) / frameName(f, ".exr")).string();
-    const auto tPng = std::chrono::steady_clock::now();
-    ExrFrame exrFrame = exrFrameOf(*rf, cfg, *cam, f, anim ? &time : nullptr);
-    exrFrame.compression = *exrCompression;
-    exrFrame.zipLevel = exrZipLevel;
-    if (auto r = writeExrFrame(exr + ".part", exrFrame); !r) {
-      discardStaged();
-      return fail(r.error().message);
-    }
-    staged.emplace_back(exr + ".part", exr);
-    const auto tExr = std::chrono::steady_clock::now();
-    stages.png += std::chrono::duration<double, std::milli>(tPng - tWrite).count();
-    stages.exr += std::chrono::duration<double, std::milli>(tExr - tPng).count();
-    for (const auto& [part, fin] : staged) {
-      std::error_code ec;
-      fs::rename(part, fin, ec);
-      if (ec) {
-        discardStaged();
-        return fail("cannot rename " + part + " to " + fin + ": " + ec.message());
-      }
-      written.push_back(fin);
-    }
-    if (!viewList.empty()) {
-      auto v = writeViews(*rf, cfg, viewList, out, f);
-      if (!v) return fail(v.error().message);
-      written.insert(written.end(), v->begin(), v->end());
-    }
     if (wantCoherence) {
       const ExrChannel *sx = channelOf(*rf, "S.X"), *sy = channelOf(*rf, "S.Y"), *mk = channelOf(*rf, "mask");
       if (sx && sy && mk) {
@@ -848,10 +879,11 @@ int main(int argc, char** argv) {
         havePrev = true;
       }
     }
-    ++rendered;
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - tStart).count();
-    progress(tty, rendered + skipped, todo, elapsed, frameName(f, ""));
+    if (auto r = collect(); !r) return fail(r.error().message);
+    pending = std::async(std::launch::async, writeFrame, WriteJob{std::move(*rf), *cam, f, time, anim.has_value()});
+    pendingFrame = f;
   }
+  if (auto r = collect(); !r) return fail(r.error().message);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - tStart).count();
   const double prep = std::chrono::duration<double>(tStart - t0).count();
   std::printf("ar-dump: %u frame%s of %ux%u (%s), %zu files in %s\n", rendered, rendered == 1 ? "" : "s", cfg.width, cfg.height,
@@ -884,13 +916,13 @@ int main(int argc, char** argv) {
   if (rendered) {
     const double n = rendered, wall = 1000.0 * total / n;
     std::printf("ar-dump: %.1f ms per frame (graph timestamps %.1f ms), setup %.2f s\n", wall, gpuMs / n, prep);
-    // Where a frame's time goes (host clock): the graph's submission until it completes, the
-    // read-back of the requested channels, the PNG and EXR encoding, and the rest (camera,
-    // animation, renames, coherence).
-    const double other = wall - (stages.submit + stages.readback + stages.png + stages.exr) / n;
-    std::printf("ar-dump: per frame: render %.1f ms, readback %.1f ms, PNG %.1f ms, EXR %.1f ms (%s, %d thread%s), other %.1f ms\n",
-                stages.submit / n, stages.readback / n, stages.png / n, stages.exr / n, exrCompressionName.c_str(),
-                writerThreads, writerThreads == 1 ? "" : "s", other);
+    // Where a frame's time goes (host clock). Main thread: the graph's submission until it
+    // completes, the read-back of the requested channels, and the wait for the writer thread
+    // (the previous frame's files). Writer thread, beside the next frame's render: PNG and EXR.
+    std::printf("ar-dump: per frame: render %.1f ms, readback %.1f ms, waiting for the writer %.1f ms; "
+                "writer thread: PNG %.1f ms, EXR %.1f ms (%s, %d thread%s)\n",
+                stages.submit / n, stages.readback / n, stages.wait / n, stages.png / n, stages.exr / n,
+                exrCompressionName.c_str(), writerThreads, writerThreads == 1 ? "" : "s");
   }
   return 0;
 }
