@@ -49,3 +49,13 @@ if(AR_BUILD_TESTS)
   set_tests_properties(ArBench.StartOfAFreshProcessColdAndWarm PROPERTIES TIMEOUT 300 FAIL_REGULAR_EXPRESSION "error:|failed"
     PASS_REGULAR_EXPRESSION "\\| 1280×720 \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9]+ KiB \\|")
 endif()
+
+# ar-bench --dump: ar-dump as a child, its stage lines parsed into the table (timings: only the
+# row's presence and shape are checked).
+if(AR_BUILD_TESTS AND AR_BUILD_TOOLS)
+  add_test(NAME ArBench.FrameDumperStages
+           COMMAND ar-bench --dump --resolutions 64x48 --sigmas 2 --lod off --no-peer --no-curvature --repeats 1
+                   --warmup 0 --markdown /dev/stdout)
+  set_tests_properties(ArBench.FrameDumperStages PROPERTIES TIMEOUT 300 FAIL_REGULAR_EXPRESSION "error:|failed"
+    PASS_REGULAR_EXPRESSION "\\| 64×48 \\| 3 \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9.]+ \\|")
+endif()

@@ -178,6 +178,44 @@ Result<StartResult> measureStart(const std::string& self, const Resolution& res)
   return out;
 }
 
+// --dump: ar-dump (beside this binary in the build tree: ../tools/ar-dump, or $AR_DUMP) on
+// the default scene with every style and channel, into a temporary folder; its summary lines
+// give the per-frame stages.
+Result<DumpResult> measureDump(const std::string& self, const Resolution& res, uint32_t frames) {
+  namespace fs = std::filesystem;
+  std::string tool = std::getenv("AR_DUMP") ? std::getenv("AR_DUMP")
+                                            : (fs::path(self).parent_path() / ".." / "tools" / "ar-dump").string();
+  if (!fs::exists(tool)) return makeError(ErrorCode::FileNotFound, "ar-dump not found at " + tool + " (set AR_DUMP)");
+  std::string tmpl = (fs::temp_directory_path() / "ar-bench-dump-XXXXXX").string();
+  if (!::mkdtemp(tmpl.data())) return makeError(ErrorCode::IoError, "cannot create a temporary folder for --dump");
+  const std::string cmd = "'" + tool + "' --width " + std::to_string(res.w) + " --height " + std::to_string(res.h) +
+                          " --frames " + std::to_string(frames) + " -o '" + tmpl + "' 2>&1";
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  std::string text;
+  if (pipe) {
+    char buf[1024];
+    while (std::fgets(buf, sizeof buf, pipe)) text += buf;
+  }
+  const int status = pipe ? ::pclose(pipe) : -1;
+  std::error_code ec;
+  fs::remove_all(tmpl, ec);
+  DumpResult d;
+  d.width = res.w;
+  d.height = res.h;
+  d.frames = frames;
+  const size_t a = text.find("ms per frame (graph timestamps"), b = text.find("ar-dump: per frame: render ");
+  if (status != 0 || a == std::string::npos || b == std::string::npos)
+    return makeError(ErrorCode::Internal, "ar-dump failed: " + text);
+  const size_t lineStart = text.rfind("ar-dump: ", a);
+  if (std::sscanf(text.c_str() + lineStart, "ar-dump: %lf ms per frame (graph timestamps %lf ms)", &d.wallMs, &d.graphGpuMs) != 2 ||
+      std::sscanf(text.c_str() + b,
+                  "ar-dump: per frame: render %lf ms, readback %lf ms, waiting for the writer %lf ms; writer thread: PNG %lf "
+                  "ms, EXR %lf ms",
+                  &d.renderMs, &d.readbackMs, &d.waitMs, &d.pngMs, &d.exrMs) != 5)
+    return makeError(ErrorCode::Internal, "cannot read ar-dump's summary: " + text);
+  return d;
+}
+
 } // namespace
 
 int main(int argc, char** argv) {
@@ -204,7 +242,8 @@ int main(int argc, char** argv) {
   app.add_option("--styles", styles, "Style list: cel, cartoon, minimal, exaggerated, descriptor")->delimiter(',');
   app.add_flag("--no-peer", noPeer, "Do not run the OpenCV peer");
   app.add_flag("--no-curvature", noCurvature, "Do not time the curvature precompute");
-  bool start = false;
+  bool start = false, dump = false;
+  app.add_flag("--dump", dump, "Time the frame dumper's stages at 1920x1080, every style and channel (on by default with --quick and the full preset; --resolutions picks the size)");
   std::string startProbeSize;
   app.add_flag("--start", start, "Time a fresh process's start and first frame, cold and warm caches (on by default with --quick and the full preset)");
   app.add_option("--start-probe", startProbeSize, "(internal) the child process of --start")->group("");
@@ -398,6 +437,16 @@ int main(int argc, char** argv) {
     if (st) report.start.push_back(*st);
     else {
       report.skipped.push_back({"start (cold/warm)", st.error().describe()});
+      ++failures;
+    }
+  }
+  if (dump || !custom) {
+    const Resolution size = !custom || resolutions.empty() ? Resolution{1920, 1080} : *parseResolution(resolutions.front());
+    std::cerr << "ar-bench: frame dumper at " << size.w << "x" << size.h << "\n";
+    auto d = measureDump(argv[0], size, 3);
+    if (d) report.dump.push_back(*d);
+    else {
+      report.skipped.push_back({"frame dumper", d.error().describe()});
       ++failures;
     }
   }

@@ -132,6 +132,16 @@ std::string toJson(const BenchReport& r) {
   }
   o << "\n  ],\n";
 
+  o << "  \"dump\": [";
+  for (size_t i = 0; i < r.dump.size(); ++i) {
+    const DumpResult& d = r.dump[i];
+    o << (i ? "," : "") << "\n    {\"width\": " << d.width << ", \"height\": " << d.height << ", \"frames\": " << d.frames
+      << ", \"wall_ms\": " << d.wallMs << ", \"graph_gpu_ms\": " << d.graphGpuMs << ", \"render_ms\": " << d.renderMs
+      << ", \"readback_ms\": " << d.readbackMs << ", \"wait_ms\": " << d.waitMs << ", \"png_ms\": " << d.pngMs
+      << ", \"exr_ms\": " << d.exrMs << "}";
+  }
+  o << "\n  ],\n";
+
   o << "  \"skipped\": [";
   for (size_t i = 0; i < r.skipped.size(); ++i)
     o << (i ? "," : "") << "\n    {\"what\": " << str(r.skipped[i].what) << ", \"reason\": " << str(r.skipped[i].reason) << "}";
@@ -234,6 +244,17 @@ std::string toMarkdown(const BenchReport& r) {
         << fixed(t.coldProcessMs > 0 ? t.warmProcessMs / t.coldProcessMs : 0.0, 2) << " | "
         << fixed(double(t.shaderCacheBytes) / 1024.0, 0) << " KiB |\n";
     }
+  }
+  if (!r.dump.empty()) {
+    o << "\nFrame dumper (ar-dump on the default scene, every style and channel; main thread: render, readback, "
+         "waiting for the writer; writer thread, beside the next frame: PNG, EXR), ms per frame:\n\n";
+    o << "| resolution | frames | wall | graph GPU | render | readback | waiting for the writer | PNG | EXR | wall ÷ GPU |\n"
+         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+    for (const DumpResult& d : r.dump)
+      o << "| " << d.width << "×" << d.height << " | " << d.frames << " | " << fixed(d.wallMs, 0) << " | "
+        << fixed(d.graphGpuMs, 0) << " | " << fixed(d.renderMs, 0) << " | " << fixed(d.readbackMs, 0) << " | "
+        << fixed(d.waitMs, 0) << " | " << fixed(d.pngMs, 0) << " | " << fixed(d.exrMs, 0) << " | "
+        << fixed(d.graphGpuMs > 0 ? d.wallMs / d.graphGpuMs : 0.0, 2) << " |\n";
   }
   if (!r.skipped.empty()) {
     o << "\nSkipped:\n\n";

@@ -28,6 +28,13 @@ struct StartResult {
   uint64_t shaderCacheBytes = 0;                  ///< what the cold run left in the caches
 };
 
+/// The frame dumper's stages (ar-bench --dump): ar-dump run as a child on the default scene
+/// with every style and channel, its summary lines parsed. Per frame, ms.
+struct DumpResult {
+  uint32_t width = 0, height = 0, frames = 0;
+  double wallMs = 0, graphGpuMs = 0, renderMs = 0, readbackMs = 0, waitMs = 0, pngMs = 0, exrMs = 0;
+};
+
 /// A whole run: how it was invoked, where, and what it measured.
 struct BenchReport {
   std::string command;   ///< the command line, as typed
@@ -39,6 +46,7 @@ struct BenchReport {
   std::vector<CurvatureResult> curvature;
   std::vector<SkippedRow> skipped;
   std::vector<StartResult> start;  ///< empty unless measured
+  std::vector<DumpResult> dump;    ///< empty unless measured
   double totalSeconds = 0.0;
 };
 
