@@ -33,12 +33,10 @@ Result<std::shared_ptr<GaussianTaps>> GaussianTaps::create(const VulkanContext& 
   const std::vector<float> table = gaussianTapTable(sigma);
   auto buffer = createBufferWithData(ctx, table.data(), table.size() * sizeof(float), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
   if (!buffer) return buffer.error();
-
   auto taps = std::make_shared<GaussianTaps>();
   taps->sigma_ = sigma;
   taps->radius_ = gaussianRadius(sigma);
   taps->buffer_ = std::move(*buffer);
-
   return taps;
 }
 

@@ -1,7 +1,7 @@
 #pragma once
 /// @file gaussian_taps.hpp
 /// The weight table of the blocked separable Gaussian filters (glsl/ar_gaussian.glsl) and the
-/// small dispatch helpers the descriptor passes share.
+/// filter-pass helper the descriptor passes share.
 ///
 /// A filter invocation computes kFilterBlock consecutive outputs along the filter direction
 /// from the 2R + kFilterBlock samples they share. The table has one row per sample i and, per
@@ -32,8 +32,6 @@ inline constexpr int kFilterBlock = 8;
 inline constexpr int kWideFilterBlock = 16;
 /// Largest kernel radius, ceil(3 · 64) (AR_MAX_RADIUS in glsl/ar_gaussian.glsl).
 inline constexpr int kFilterMaxRadius = 192;
-/// Workgroup edge of every descriptor kernel (local_size 8 × 8).
-inline constexpr uint32_t kWorkgroupEdge = 8;
 
 /// The expanded table as floats ((block / 2) · (2·192 + block) vec4), for σ in [0.5, 64] and a
 /// block of kFilterBlock or kWideFilterBlock outputs. Exposed for tests.
@@ -56,11 +54,6 @@ private:
   int radius_ = 0;
   Buffer buffer_;
 };
-
-/// Groups for a filter along x (kFilterBlock outputs per invocation along x).
-inline uint32_t horizontalGroupsX(uint32_t width) { return groupCount(groupCount(width, kFilterBlock), kWorkgroupEdge); }
-/// Groups for a filter along y (kFilterBlock outputs per invocation along y).
-inline uint32_t verticalGroupsY(uint32_t height) { return groupCount(groupCount(height, kFilterBlock), kWorkgroupEdge); }
 
 /// "2", "0.5", "1.41421": σ as it appears in pass and image names.
 /// Which half of a separable filter a pass computes.

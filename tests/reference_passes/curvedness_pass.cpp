@@ -1,5 +1,6 @@
 #include "tests/reference_passes/curvedness_pass.hpp"
 
+#include "passes/compute_pass.hpp"
 #include "tests/support/gpu_fixture.hpp"
 
 #include <cmath>
@@ -22,7 +23,6 @@ Result<std::unique_ptr<CurvednessPass>> CurvednessPass::create(const VulkanConte
   return pass;
 }
 
-
 Result<void> CurvednessPass::setParams(const DescriptorParams& params) {
   AR_TRY(validate(params));
   push_.lambdaScale = curvednessScale(sigma_, params);
@@ -35,28 +35,9 @@ CurvednessPass::Outputs CurvednessPass::addTo(RenderGraph& graph, const Inputs& 
   Outputs out;
   out.lambda = graph.createImage(scaledName("lambda", s), {VK_FORMAT_R32_SFLOAT});
   out.L = graph.createImage(scaledName("L", s), {VK_FORMAT_R32_SFLOAT});
-  // The set belongs to the graph being declared: its closures own it, so a rebuilt graph
-  // (resize) leaves nothing behind in the pass object.
-  auto set = std::make_shared<VkDescriptorSet>(VK_NULL_HANDLE);
-  const ImageHandle src = in.gradients, lambda = out.lambda, L = out.L;
-  graph.addPass(scaledName("Curvedness", s), PassType::Compute)
-      .read(src, Access::StorageReadCompute)
-      .write(lambda, Access::StorageWriteCompute)
-      .write(L, Access::StorageWriteCompute)
-      .onSetup([this, set, src, lambda, L](PassResources& res) -> Result<void> {
-        auto s = kernel_.allocateSet(res.descriptors());
-        if (!s) return s.error();
-        *set = *s;
-        kernel_.writeImage(*set, 0, res.view(src));
-        kernel_.writeImage(*set, 1, res.view(lambda));
-        kernel_.writeImage(*set, 2, res.view(L));
-        return {};
-      })
-      .onRecord([this, set, L](PassRecordContext& rc) {
-        const VkExtent2D e = rc.extent(L);
-        kernel_.dispatch(rc.cmd(), *set, &push_, sizeof(Push), groupCount(e.width, kWorkgroupEdge),
-                         groupCount(e.height, kWorkgroupEdge));
-      });
+  addComputePass(graph, scaledName("Curvedness", s), kernel_,
+                 {KernelBinding::reads(0, in.gradients), KernelBinding::writes(1, out.lambda), KernelBinding::writes(2, out.L)},
+                 {out.L}, &push_, sizeof(Push));
   return out;
 }
 
@@ -93,32 +74,11 @@ FusedCurvednessPass::Outputs FusedCurvednessPass::addTo(RenderGraph& graph, cons
   out.lambda = graph.createImage(scaledName("lambda", s), {VK_FORMAT_R32_SFLOAT});
   out.L = graph.createImage(scaledName("L", s), {VK_FORMAT_R32_SFLOAT});
   out.S = graph.createImage(scaledName("S", s), {VK_FORMAT_R32G32_SFLOAT});
-  // The set belongs to the graph being declared: its closures own it, so a rebuilt graph
-  // (resize) leaves nothing behind in the pass object.
-  auto set = std::make_shared<VkDescriptorSet>(VK_NULL_HANDLE);
-  const ImageHandle mid = in.horizontal, k = in.smoothed, lambda = out.lambda, L = out.L, S = out.S;
-  graph.addPass(scaledName("NormalGradientV+Curvedness+Combine", s), PassType::Compute)
-      .read(mid, Access::StorageReadCompute)
-      .read(k, Access::StorageReadCompute)
-      .write(lambda, Access::StorageWriteCompute)
-      .write(L, Access::StorageWriteCompute)
-      .write(S, Access::StorageWriteCompute)
-      .onSetup([this, set, mid, k, lambda, L, S](PassResources& res) -> Result<void> {
-        auto ds = kernel_.allocateSet(res.descriptors());
-        if (!ds) return ds.error();
-        *set = *ds;
-        kernel_.writeImage(*set, 0, res.view(mid));
-        kernel_.writeImage(*set, 1, res.view(k));
-        kernel_.writeBuffer(*set, 2, taps_->buffer());
-        kernel_.writeImage(*set, 3, res.view(lambda));
-        kernel_.writeImage(*set, 4, res.view(L));
-        kernel_.writeImage(*set, 5, res.view(S));
-        return {};
-      })
-      .onRecord([this, set, S](PassRecordContext& rc) {
-        const VkExtent2D e = rc.extent(S);
-        kernel_.dispatch(rc.cmd(), *set, &push_, sizeof(Push), groupCount(e.width, kWorkgroupEdge), verticalGroupsY(e.height));
-      });
+  addComputePass(graph, scaledName("NormalGradientV+Curvedness+Combine", s), kernel_,
+                 {KernelBinding::reads(0, in.horizontal), KernelBinding::reads(1, in.smoothed),
+                  KernelBinding::uniform(2, taps_->buffer()), KernelBinding::writes(3, out.lambda),
+                  KernelBinding::writes(4, out.L), KernelBinding::writes(5, out.S)},
+                 {out.S, 1, uint32_t(kFilterBlock)}, &push_, sizeof(Push));
   return out;
 }
 
