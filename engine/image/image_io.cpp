@@ -130,21 +130,25 @@ Result<Image> loadPng(const std::string& path, const ImageLimits& limits) {
   return img;
 }
 
-// Walks an EXR file's (single-part, scan-line or tiled) header without OpenEXR, whose
-// InputFile allocates what an attribute's size field claims (a 935-byte file claiming a
-// 1.8 GB string took 2 GB and 10 s) and tables sized by the data window as soon as it opens
-// the file. Every attribute must fit in the file; the data window is returned.
+// What exrHeaderCheck reads of an EXR file before OpenEXR sees it.
 struct ExrLayout {
+  int64_t width = 0, height = 0;  // of the data window
+  int64_t fileSize = 0;
   bool tiled = false;
   unsigned compression = 0;
   int64_t tableStart = 0;  // first byte after the header
 };
 
-Result<void> exrHeaderCheck(const std::string& path, int64_t& w, int64_t& h, int64_t& bytes, ExrLayout& info) {
+// Walks an EXR file's (single-part, scan-line or tiled) header without OpenEXR, whose
+// InputFile allocates what an attribute's size field claims (a 935-byte file claiming a
+// 1.8 GB string took 2 GB and 10 s) and tables sized by the data window as soon as it opens
+// the file. Every attribute must fit in the file.
+Result<ExrLayout> exrHeaderCheck(const std::string& path) {
+  ExrLayout info;
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return makeError(ErrorCode::FileNotFound, "cannot open '" + path + "'");
   const std::streamoff fileSize = in.tellg();
-  bytes = int64_t(fileSize);
+  info.fileSize = int64_t(fileSize);
   in.seekg(0);
   // A header of a lookup texture is a few hundred bytes; 16 MiB bounds the read.
   std::string head(size_t(std::min<std::streamoff>(fileSize, std::streamoff(16) << 20)), '\0');
@@ -177,8 +181,8 @@ Result<void> exrHeaderCheck(const std::string& path, int64_t& w, int64_t& h, int
     if (name == "dataWindow" && size == 16) {
       int32_t b[4];
       std::memcpy(b, head.data() + value, 16);
-      w = int64_t(b[2]) - b[0] + 1;
-      h = int64_t(b[3]) - b[1] + 1;
+      info.width = int64_t(b[2]) - b[0] + 1;
+      info.height = int64_t(b[3]) - b[1] + 1;
       haveWindow = true;
     }
     if (name == "compression" && size == 1) compression = static_cast<unsigned char>(head[value]);
@@ -188,14 +192,15 @@ Result<void> exrHeaderCheck(const std::string& path, int64_t& w, int64_t& h, int
   info.tiled = (version & 0x200u) != 0;
   info.compression = compression;
   info.tableStart = int64_t(p) + 1;
-  return {};
+  return info;
 }
 
 // Scan-line file: the chunk offset table follows the header, one uint64 per chunk of
 // linesPerChunk lines, and every chunk (int32 y, int32 size, data) must lie in the file.
 // OpenEXR allocates a chunk's claimed size before reading it: a 400-byte file claiming a
 // 1.8 GB chunk took hundreds of MB and a second (fuzzing). Tiled files: OpenEXR's own checks.
-Result<void> exrChunkCheck(const std::string& path, int64_t h, int64_t fileSize, const ExrLayout& info) {
+Result<void> exrChunkCheck(const std::string& path, const ExrLayout& info) {
+  const int64_t h = info.height, fileSize = info.fileSize;
   if (info.tiled || h <= 0) return {};
   std::ifstream in(path, std::ios::binary);
   if (!in) return makeError(ErrorCode::FileNotFound, "cannot open '" + path + "'");
@@ -227,9 +232,9 @@ Result<void> exrChunkCheck(const std::string& path, int64_t h, int64_t fileSize,
 
 Result<Image> loadExr(const std::string& path, const ImageLimits& limits) {
   {
-    int64_t hw = 0, hh = 0, fileSize = 0;
-    ExrLayout layout;
-    if (auto r = exrHeaderCheck(path, hw, hh, fileSize, layout); !r) return r.error();
+    auto layout = exrHeaderCheck(path);
+    if (!layout) return layout.error();
+    const int64_t hw = layout->width, hh = layout->height, fileSize = layout->fileSize;
     if (hw <= 0 || hh <= 0) return makeError(ErrorCode::ParseError, "EXR '" + path + "' has an empty data window");
     if (limits.maxSide && (hw > int64_t(limits.maxSide) || hh > int64_t(limits.maxSide)))
       return tooLargeError("EXR", path, uint64_t(hw), uint64_t(hh), limits);
@@ -245,7 +250,7 @@ Result<Image> loadExr(const std::string& path, const ImageLimits& limits) {
       return makeError(ErrorCode::ParseError, "EXR '" + path + "': the data window (" + std::to_string(hw) + "x" +
                                                   std::to_string(hh) + ") holds more pixels than a " +
                                                   std::to_string(fileSize) + "-byte file can encode");
-    if (auto r = exrChunkCheck(path, hh, fileSize, layout); !r) return r.error();
+    if (auto r = exrChunkCheck(path, *layout); !r) return r.error();
     if (uint64_t(hw) * uint64_t(hh) > kMaxSamples)
       return makeError(ErrorCode::OutOfMemory, "EXR '" + path + "' is larger than 2^28 samples");
   }
@@ -339,6 +344,7 @@ bool writePngCore(PngState& st, const Image& img, int bitDepth, int zlibLevel) {
 }
 
 Result<void> writePng(const std::string& path, const Image& img, bool encode, int bitDepth, int zlibLevel) {
+  if (zlibLevel < -1 || zlibLevel > 9) return makeError(ErrorCode::InvalidArgument, "PNG zlib level must be -1..9");
   if (!img.valid() || img.channels > 4)
     return makeError(ErrorCode::InvalidArgument, "cannot write '" + path + "': image must be non-empty with 1-4 channels");
   if (img.width > 0x7fffffffu || img.height > 0x7fffffffu)
@@ -435,12 +441,10 @@ Result<Image> loadImage(const std::string& path, const ImageLimits& limits) {
 }
 
 Result<void> writePng16(const std::string& path, const Image& image, bool encode, int zlibLevel) {
-  if (zlibLevel < -1 || zlibLevel > 9) return makeError(ErrorCode::InvalidArgument, "PNG zlib level must be -1..9");
   return writePng(path, image, encode, 16, zlibLevel);
 }
 
 Result<void> writePng8(const std::string& path, const Image& image, bool encode, int zlibLevel) {
-  if (zlibLevel < -1 || zlibLevel > 9) return makeError(ErrorCode::InvalidArgument, "PNG zlib level must be -1..9");
   return writePng(path, image, encode, 8, zlibLevel);
 }
 
