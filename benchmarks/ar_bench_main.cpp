@@ -18,6 +18,7 @@
 #include <ctime>
 #include <fstream>
 #include <iostream>
+#include <memory>
 #include <set>
 #include <sstream>
 #include <string>
@@ -135,12 +136,38 @@ int startProbe(const std::string& resolution, std::chrono::steady_clock::time_po
   return 0;
 }
 
+// A private temporary folder, removed with everything in it when the object goes.
+struct TempDir {
+  std::filesystem::path path;
+  ~TempDir() {
+    std::error_code ec;
+    if (!path.empty()) std::filesystem::remove_all(path, ec);
+  }
+  static Result<std::unique_ptr<TempDir>> create(const std::string& prefix) {
+    std::string tmpl = (std::filesystem::temp_directory_path() / (prefix + "-XXXXXX")).string();
+    if (!::mkdtemp(tmpl.data())) return makeError(ErrorCode::IoError, "cannot create a temporary folder " + tmpl);
+    auto d = std::make_unique<TempDir>();
+    d->path = tmpl;
+    return d;
+  }
+};
+
+// Runs `cmd` through the shell; its stdout (and stderr, if the command redirects it) into
+// `text`. Returns the exit status as pclose gives it (-1 when it cannot start).
+int runCaptured(const std::string& cmd, std::string& text) {
+  FILE* pipe = ::popen(cmd.c_str(), "r");
+  if (!pipe) return -1;
+  char buf[1024];
+  while (std::fgets(buf, sizeof buf, pipe)) text += buf;
+  return ::pclose(pipe);
+}
+
 // Runs the probe as a child twice with one private cache folder: cold, then warm.
 Result<StartResult> measureStart(const std::string& self, const Resolution& res) {
   namespace fs = std::filesystem;
-  std::string tmpl = (fs::temp_directory_path() / "ar-bench-start-XXXXXX").string();
-  if (!::mkdtemp(tmpl.data())) return makeError(ErrorCode::IoError, "cannot create a temporary folder for --start");
-  const fs::path dir = tmpl;
+  auto tmp = TempDir::create("ar-bench-start");
+  if (!tmp) return tmp.error();
+  const fs::path& dir = (*tmp)->path;
   StartResult out;
   out.width = res.w;
   out.height = res.h;
@@ -149,21 +176,14 @@ Result<StartResult> measureStart(const std::string& self, const Resolution& res)
     const std::string cmd = "env MESA_SHADER_CACHE_DIR='" + (dir / "mesa").string() + "' AR_BENCH_PIPELINE_CACHE='" +
                             (dir / "pipelines.bin").string() + "' '" + self + "' --start-probe " + size + " 2>&1";
     const auto t0 = std::chrono::steady_clock::now();
-    FILE* pipe = ::popen(cmd.c_str(), "r");
-    if (!pipe) return makeError(ErrorCode::IoError, "cannot run " + self);
     std::string text;
-    char buf[512];
-    while (std::fgets(buf, sizeof buf, pipe)) text += buf;
-    const int status = ::pclose(pipe);
+    const int status = runCaptured(cmd, text);
     const double processMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     double setup = 0, first = 0;
     const size_t at = text.find("ar-bench-start-probe ");
     if (status != 0 || at == std::string::npos ||
-        std::sscanf(text.c_str() + at, "ar-bench-start-probe setup_ms=%lf first_frame_ms=%lf", &setup, &first) != 2) {
-      std::error_code ec;
-      fs::remove_all(dir, ec);
+        std::sscanf(text.c_str() + at, "ar-bench-start-probe setup_ms=%lf first_frame_ms=%lf", &setup, &first) != 2)
       return makeError(ErrorCode::Internal, "the --start probe failed: " + text);
-    }
     (run == 0 ? out.coldSetupMs : out.warmSetupMs) = setup;
     (run == 0 ? out.coldFirstFrameMs : out.warmFirstFrameMs) = first;
     (run == 0 ? out.coldProcessMs : out.warmProcessMs) = processMs;
@@ -173,8 +193,6 @@ Result<StartResult> measureStart(const std::string& self, const Resolution& res)
         if (e.is_regular_file(ec)) out.shaderCacheBytes += e.file_size(ec);
     }
   }
-  std::error_code ec;
-  fs::remove_all(dir, ec);
   return out;
 }
 
@@ -186,19 +204,12 @@ Result<DumpResult> measureDump(const std::string& self, const Resolution& res, u
   std::string tool = std::getenv("AR_DUMP") ? std::getenv("AR_DUMP")
                                             : (fs::path(self).parent_path() / ".." / "tools" / "ar-dump").string();
   if (!fs::exists(tool)) return makeError(ErrorCode::FileNotFound, "ar-dump not found at " + tool + " (set AR_DUMP)");
-  std::string tmpl = (fs::temp_directory_path() / "ar-bench-dump-XXXXXX").string();
-  if (!::mkdtemp(tmpl.data())) return makeError(ErrorCode::IoError, "cannot create a temporary folder for --dump");
+  auto tmp = TempDir::create("ar-bench-dump");
+  if (!tmp) return tmp.error();
   const std::string cmd = "'" + tool + "' --width " + std::to_string(res.w) + " --height " + std::to_string(res.h) +
-                          " --frames " + std::to_string(frames) + " -o '" + tmpl + "' 2>&1";
-  FILE* pipe = ::popen(cmd.c_str(), "r");
+                          " --frames " + std::to_string(frames) + " -o '" + (*tmp)->path.string() + "' 2>&1";
   std::string text;
-  if (pipe) {
-    char buf[1024];
-    while (std::fgets(buf, sizeof buf, pipe)) text += buf;
-  }
-  const int status = pipe ? ::pclose(pipe) : -1;
-  std::error_code ec;
-  fs::remove_all(tmpl, ec);
+  const int status = runCaptured(cmd, text);
   DumpResult d;
   d.width = res.w;
   d.height = res.h;
