@@ -87,8 +87,8 @@ mkdir -p "$AFL_TMPDIR"
 # Memory limit: a loader must never balloon, so 1 GiB is plenty (ASan needs none: -m none).
 MEM=1024 TIMEOUT=2000
 [ "${AR_FUZZ_SANITIZE:-0}" = "1" ] && MEM=none TIMEOUT=5000
-# A mode other than plugin reads its input from stdin; tracepc runs it persistent.
-[ "$MODE" = tracepc ] && export AFL_PERSISTENT=1 AFL_DEFER_FORKSRV=1
+# A mode other than plugin reads its input from stdin; tracepc runs persistent with a deferred
+# fork server, which afl-fuzz finds from the signatures fuzz_loader.cpp embeds.
 RESUME=()
 [ -d "$OUT/main/queue" ] && RESUME=(-i -) || RESUME=(-i "$SEEDS")
 pids=()
