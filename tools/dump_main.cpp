@@ -331,8 +331,8 @@ int main(int argc, char** argv) {
   std::string curvatureDevice = "gpu", pipelineCachePath;
   bool exportTextures = false, validation = false;
   std::string exrCompressionName = "zip";
-  int exrZipLevel = 1;  // fastest; the EXR of a 1080p frame with every channel grows about 10% (PERFORMANCE.md)
-  int pngLevel = 1;  // zlib's fastest (PERFORMANCE.md: the PNG time of a frame falls about 3x, files grow 20-30%)
+  int exrZipLevel = 1;  // fastest; a 1080p EXR grows about 3% (docs/PERFORMANCE.md)
+  int pngLevel = 1;     // zlib's fastest; 1080p PNGs grow about 50% (docs/PERFORMANCE.md)
   int writerThreads = std::max(1, int(std::thread::hardware_concurrency()));
   const float kMaxSize = 16384.0f;
 
@@ -760,50 +760,50 @@ int main(int argc, char** argv) {
     bool animated = false;
   };
   auto writeFrame = [&](WriteJob job) -> Result<void> {
-      const auto tWrite = std::chrono::steady_clock::now();
-      // A frame's files appear together: each is written (atomically) under a `.part` name,
-      // then all are renamed to their final names, the EXR last. A frame is complete when its
-      // EXR exists; --resume and the start-up scan remove `.part` files of an interrupted run.
-      std::vector<std::pair<std::string, std::string>> staged;  // (part, final)
-      auto discardStaged = [&] {
-        std::error_code ec;
-        for (const auto& [part, fin] : staged) fs::remove(part, ec);
-      };
-      for (const auto& [style, img] : job.rf.styles) {
-        const std::string png = (fs::path(out) / frameName(job.f, (std::string("_") + styleName(style) + ".png").c_str())).string();
-        if (auto r = writePng8(png + ".part", img, /*srgbEncode=*/true, pngLevel); !r) {
-          discardStaged();
-          return r.error();
-        }
-        staged.emplace_back(png + ".part", png);
-      }
-      const std::string exr = (fs::path(out) / frameName(job.f, ".exr")).string();
-      const auto tPng = std::chrono::steady_clock::now();
-      ExrFrame exrFrame = exrFrameOf(job.rf, cfg, job.cam, job.f, job.animated ? &job.time : nullptr);
-      exrFrame.compression = *exrCompression;
-      exrFrame.zipLevel = exrZipLevel;
-      if (auto r = writeExrFrame(exr + ".part", exrFrame); !r) {
+    const auto tWrite = std::chrono::steady_clock::now();
+    // A frame's files appear together: each is written (atomically) under a `.part` name,
+    // then all are renamed to their final names, the EXR last. A frame is complete when its
+    // EXR exists; --resume and the start-up scan remove `.part` files of an interrupted run.
+    std::vector<std::pair<std::string, std::string>> staged;  // (part, final)
+    auto discardStaged = [&] {
+      std::error_code ec;
+      for (const auto& [part, fin] : staged) fs::remove(part, ec);
+    };
+    for (const auto& [style, img] : job.rf.styles) {
+      const std::string png = (fs::path(out) / frameName(job.f, (std::string("_") + styleName(style) + ".png").c_str())).string();
+      if (auto r = writePng8(png + ".part", img, /*srgbEncode=*/true, pngLevel); !r) {
         discardStaged();
         return r.error();
       }
-      staged.emplace_back(exr + ".part", exr);
-      const auto tExr = std::chrono::steady_clock::now();
-      stages.png += std::chrono::duration<double, std::milli>(tPng - tWrite).count();
-      stages.exr += std::chrono::duration<double, std::milli>(tExr - tPng).count();
-      for (const auto& [part, fin] : staged) {
-        std::error_code ec;
-        fs::rename(part, fin, ec);
-        if (ec) {
-          discardStaged();
-          return makeError(ErrorCode::IoError, "cannot rename " + part + " to " + fin + ": " + ec.message());
-        }
-        written.push_back(fin);
+      staged.emplace_back(png + ".part", png);
+    }
+    const std::string exr = (fs::path(out) / frameName(job.f, ".exr")).string();
+    const auto tPng = std::chrono::steady_clock::now();
+    ExrFrame exrFrame = exrFrameOf(job.rf, cfg, job.cam, job.f, job.animated ? &job.time : nullptr);
+    exrFrame.compression = *exrCompression;
+    exrFrame.zipLevel = exrZipLevel;
+    if (auto r = writeExrFrame(exr + ".part", exrFrame); !r) {
+      discardStaged();
+      return r.error();
+    }
+    staged.emplace_back(exr + ".part", exr);
+    const auto tExr = std::chrono::steady_clock::now();
+    stages.png += std::chrono::duration<double, std::milli>(tPng - tWrite).count();
+    stages.exr += std::chrono::duration<double, std::milli>(tExr - tPng).count();
+    for (const auto& [part, fin] : staged) {
+      std::error_code ec;
+      fs::rename(part, fin, ec);
+      if (ec) {
+        discardStaged();
+        return makeError(ErrorCode::IoError, "cannot rename " + part + " to " + fin + ": " + ec.message());
       }
-      if (!viewList.empty()) {
-        auto v = writeViews(job.rf, cfg, viewList, out, job.f);
-        if (!v) return v.error();
-        written.insert(written.end(), v->begin(), v->end());
-      }
+      written.push_back(fin);
+    }
+    if (!viewList.empty()) {
+      auto v = writeViews(job.rf, cfg, viewList, out, job.f);
+      if (!v) return v.error();
+      written.insert(written.end(), v->begin(), v->end());
+    }
     return {};
   };
   std::future<Result<void>> pending;
