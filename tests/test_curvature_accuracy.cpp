@@ -180,18 +180,19 @@ TEST(CurvatureAccuracy, QuadricMeetsTheTargetsAndRusinkiewiczDoesNotRegress) {
   // max ≤ 5% on irregular triangulations; regular meshes no worse than Rusinkiewicz.
   EXPECT_LE(ell.jet.max, 0.01);
   EXPECT_LE(ellJit.jet.max, 0.01);
-  for (const Row* r : {&ellJit, &tor, &mixed, &fatJit}) {
+  for (const Row* r : {&ellJit, &tor, &aniso, &mixed, &fatJit}) {
     EXPECT_LE(r->jet.rms, 0.01) << r->name;
     EXPECT_LE(r->jet.max, 0.05) << r->name;
   }
   EXPECT_LE(fat.jet.rms, fat.rus.rms * 1.3);
   EXPECT_LE(fat.jet.max, fat.rus.max * 1.3);
-  // 3:1 cells on a thin tube (cells 0.2 radians of the tube): not the target's 5% max
-  // (measured 2.0% / 9.1%), bounded.
-  EXPECT_LE(aniso.jet.rms, 0.026);
-  EXPECT_LE(aniso.jet.max, 0.12);
+  // 3:1 cells on a thin tube (0.2 radians of the tube per cell): the plain cubic jet's
+  // truncation error (2.0% / 9.1%) is what the circle-corrected height removes; measured
+  // 0.14% / 1.15%, held to about 1.3× that.
+  EXPECT_LE(aniso.jet.rms, 0.0019);
+  EXPECT_LE(aniso.jet.max, 0.015);
   // Noise of 1% of an edge: the jet fit amplifies it a little more than the per-face fit in
-  // RMS (measured 8.8% against 7.5%), less in max.
+  // RMS (measured 8.7% against 7.5%), less in max.
   EXPECT_LE(noisy.jet.rms, 1.3 * noisy.rus.rms);
   EXPECT_LE(noisy.jet.max, noisy.rus.max);
   // The default estimator stays where it was measured (regression bounds).
@@ -264,4 +265,24 @@ TEST(CurvatureAccuracy, QuadricThroughPrepareMeshIsWellFormed) {
   ASSERT_TRUE(computeCurvatures(b, two));
   EXPECT_EQ(a.k1, b.k1);
   EXPECT_EQ(a.k2, b.k2);
+}
+
+// The circle-corrected height makes the jet fit exact on a sphere once its frame is the
+// surface normal; the frame comes from the first (plain) fit, so what remains is that
+// fit's normal error, squared: measured 1.1e-5 and 1.2e-5 of k on jittered icospheres
+// (the plain cubic jet: 2.2% and 1.3%), asserted at 1e-4.
+TEST(CurvatureAccuracy, QuadricIsNearlyExactOnASphere) {
+  ShapeOptions jit;
+  jit.jitter = 0.6;
+  for (int s : {3, 4}) {
+    Mesh m = icosphere(2.0, s, jit);
+    ASSERT_TRUE(repairMesh(m));
+    auto w = buildWeldedMesh(m);
+    ASSERT_TRUE(w);
+    WeldedCurvatures c = estimateJetCurvatures(*w, 0);
+    double err = 0.0;
+    for (size_t v = 0; v < w->vertexCount(); ++v)
+      err = std::max({err, std::abs(c.k1[v] - 0.5), std::abs(c.k2[v] - 0.5)});
+    EXPECT_LE(err / 0.5, 1e-4) << "subdivision " << s;
+  }
 }

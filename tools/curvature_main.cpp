@@ -169,7 +169,7 @@ int main(int argc, char** argv) {
               rep.boundaryEdges, rep.nonManifoldEdges, rep.nonManifoldVertices,
               rep.computedNormals ? "computed (angle-weighted)" : "from the file");
   for (const auto& w : rep.warnings) std::printf("  warning: %s\n", w.c_str());
-  std::printf("  estimator: %s\n", quadric ? "quadric (cubic jet fit, adaptive 2-ring)" : "rusinkiewicz (per-face tensors)");
+  std::printf("  estimator: %s\n", quadric ? "quadric (circle-corrected cubic jet fit, adaptive 2-ring)" : "rusinkiewicz (per-face tensors)");
   printStats("k1", mesh->k1);
   printStats("k2", mesh->k2);
   std::printf("  auto alpha %.6g, feature size %.6g\n", mesh->autoAlpha, mesh->featureSize);

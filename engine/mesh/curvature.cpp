@@ -221,8 +221,8 @@ bool solveSpd(double* A, double* b, int n) {
   return true;
 }
 
-// The jet fit at one welded vertex (estimateJetCurvatures()): in the vertex's frame (tu, tv,
-// n), the height field's gradient (px, py) and second derivatives (fxx, fxy, fyy).
+// The jet fit at one welded vertex (estimateJetCurvatures()): in the fit's frame (tu, tv, n),
+// the height field's gradient (px, py) and second derivatives (fxx, fxy, fyy).
 struct JetFit {
   glm::dvec3 tu, tv, n;
   double px = 0, py = 0, fxx = 0, fxy = 0, fyy = 0;
@@ -232,11 +232,26 @@ class JetFitter {
  public:
   explicit JetFitter(const WeldedMesh& w) : w_(w), stamp_(w.vertexCount(), UINT32_MAX) {}
 
+  // Two fits over one neighbourhood: the plain jet in the welded normal's frame gives the
+  // surface normal; the second, in that normal's frame, fits the circle-corrected height
+  // (solve()). A failed second fit keeps the first.
   bool fit(uint32_t v, JetFit& out) {
+    if (!gather(v)) return false;
+    if (!solve(v, w_.normals[v], false, out)) return false;
+    glm::dvec3 n = out.n - out.px * out.tu - out.py * out.tv;
+    double len = glm::length(n);
+    if (!(len > 0.0) || !std::isfinite(len)) return true;
+    JetFit refined;
+    if (solve(v, n / len, true, refined)) out = refined;
+    return true;
+  }
+
+ private:
+  // Neighbourhood: whole rings, breadth first (2 rings, more up to 4 while fewer than 12).
+  bool gather(uint32_t v) {
     constexpr size_t kMinNeighbours = 12;
     constexpr int kMaxRings = 4;
     if (!w_.referenced(v)) return false;
-    // Neighbourhood: whole rings, breadth first.
     ring_.assign(1, v);
     stamp_[v] = v;
     size_t ringBegin = 0;
@@ -255,9 +270,20 @@ class JetFitter {
       if (r >= 1 && ring_.size() - 1 >= kMinNeighbours) break;
       if (ring_.size() == ringEnd) break;  // nothing more to reach
     }
+    return ring_.size() - 1 >= 6;
+  }
+
+  // Weighted least squares of z = c1 x + c2 y + c3 x² + c4 xy + c5 y² + cubic terms in the
+  // frame of unit normal n. With `circle`, each neighbour's height z is replaced by
+  // z (x² + y²) / (x² + y² + z²): the height at (x, y) of the parabola whose curvature is
+  // that of the circle tangent to the plane at the vertex through the neighbour. A sphere
+  // then fits exactly and a tube's cross-section nearly, so the quadric terms no longer
+  // absorb the circle's quartic term (the truncation error of the plain jet on coarse
+  // rings: 2.0% / 9.1% on the 3:1 thin torus, 0.14% / 1.2% corrected). It is only valid
+  // where the plane is nearly tangent, hence the first, plain fit.
+  bool solve(uint32_t v, const glm::dvec3& n, bool circle, JetFit& out) {
     const size_t count = ring_.size() - 1;
-    if (count < 6) return false;
-    out.n = w_.normals[v];
+    out.n = n;
     const glm::dvec3 p0 = w_.positions[v];
     tangentFrame(out.n, out.tu, out.tv);
     local_.clear();
@@ -274,12 +300,14 @@ class JetFitter {
     for (const glm::dvec3& q : local_) {
       double x = q.x / h, y = q.y / h, z = q.z / h;
       // Gaussian weight, σ = h/2. Measured (test_curvature_accuracy.cpp, docs/OBJECT_SPACE.md):
-      // σ = h/√2 is up to 2× less accurate on clean irregular meshes, σ = h/√8 more accurate
-      // there (anisotropic torus 6% max instead of 9%) but 1.5× more sensitive to noise.
+      // wider weights are less accurate on clean irregular meshes, narrower ones more
+      // sensitive to noise.
       double wt = std::exp(-2.0 * (x * x + y * y + z * z));
+      double planar = x * x + y * y;
+      double height = circle && planar > 0.0 ? z * planar / (planar + z * z) : z;
       double row[9] = {x, y, x * x, x * y, y * y, x * x * x, x * x * y, x * y * y, y * y * y};
       for (int i = 0; i < m; ++i) {
-        b[i] += wt * row[i] * z;
+        b[i] += wt * row[i] * height;
         for (int j = 0; j <= i; ++j) A[i * m + j] += wt * row[i] * row[j];
       }
     }
@@ -296,7 +324,6 @@ class JetFitter {
            std::isfinite(out.fyy);
   }
 
- private:
   const WeldedMesh& w_;
   std::vector<uint32_t> stamp_;  // which vertex last visited a vertex
   std::vector<uint32_t> ring_;
@@ -334,13 +361,22 @@ WeldedCurvatures estimateJetCurvatures(const WeldedMesh& w, unsigned threads) {
         ex = fx;
         ey = fy;
       }
+      // The fit's frame is the jet normal's; the directions are reported in the tangent
+      // plane of the welded normal, which the mesh keeps.
+      const glm::dvec3 n0 = w.normals[v];
       glm::dvec3 d1 = ex * j.tu + ey * j.tv;
+      d1 -= glm::dot(d1, n0) * n0;
       double len = glm::length(d1);
-      d1 = len > 1e-300 && std::isfinite(len) ? d1 / len : j.tu;
+      if (len > 1e-300 && std::isfinite(len)) {
+        d1 /= len;
+      } else {
+        glm::dvec3 tv;
+        tangentFrame(n0, d1, tv);
+      }
       out.k1[v] = k1;
       out.k2[v] = k2;
       out.d1[v] = d1;
-      out.d2[v] = glm::cross(j.n, d1);
+      out.d2[v] = glm::cross(n0, d1);
     }
   });
   return out;

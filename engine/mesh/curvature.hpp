@@ -38,8 +38,9 @@ enum class CurvatureEstimator {
   /// passes of engine/anim/gpu_curvature.hpp compute the same).
   Rusinkiewicz,
   /// Per-vertex jet fit (estimateJetCurvatures()): a cubic height field over an adaptive
-  /// neighbourhood (the 2-ring, grown to 3 or 4 rings while it has fewer than 12 vertices) in
-  /// the vertex's tangent frame, curvatures from the fitted Weingarten map. Markedly more
+  /// neighbourhood (the 2-ring, grown to 3 or 4 rings while it has fewer than 12 vertices),
+  /// fitted again in the fitted normal's frame to circle-corrected heights; curvatures from
+  /// the fitted Weingarten map. Markedly more
   /// accurate on irregular triangulations (docs/OBJECT_SPACE.md, "Accuracy"); CPU only.
   Quadric,
 };
@@ -72,19 +73,21 @@ struct WeldedCurvatures {
 WeldedCurvatures estimateCurvatures(const WeldedMesh& welded, unsigned threads);
 
 /// The jet-fit estimator (CurvatureEstimator::Quadric) on a welded topology. Per welded
-/// vertex with normal n and tangent frame (u, v): the welded positions of its neighbourhood
-/// (breadth-first over edges: 2 rings, then more rings up to 4 while fewer than 12
-/// neighbours) are written as (x, y, z) in that frame and
-/// z = c1 x + c2 y + c3 x² + c4 xy + c5 y² + c6 x³ + c7 x²y + c8 xy² + c9 y³
+/// vertex: the welded positions of its neighbourhood (breadth-first over edges: 2 rings, then
+/// more rings up to 4 while fewer than 12 neighbours) are written as (x, y, z) in a tangent
+/// frame and z = c1 x + c2 y + c3 x² + c4 xy + c5 y² + c6 x³ + c7 x²y + c8 xy² + c9 y³
 /// (through the vertex) is fitted by least squares, weighted exp(−d²/2σ²) by distance d
-/// with σ = h/2, h the neighbourhood's RMS radius; with fewer than 12 neighbours the cubic terms are left out,
-/// with fewer than 6 (or a singular system) the vertex keeps its estimateCurvatures() value.
-/// The Weingarten map W = I⁻¹ II of the fitted height field at the vertex gives k1 ≥ k2
+/// with σ = h/2, h the neighbourhood's RMS radius; with fewer than 12 neighbours the cubic
+/// terms are left out, with fewer than 6 (or a singular system) the vertex keeps its
+/// estimateCurvatures() value. Two fits: the first in the welded normal's frame gives the
+/// normal (−c1, −c2, 1); the second, in that normal's frame, fits the circle-corrected
+/// height z (x² + y²)/(x² + y² + z²) (exact on a sphere; docs/OBJECT_SPACE.md). The
+/// Weingarten map W = I⁻¹ II of the second fit's height field at the vertex gives k1 ≥ k2
 /// (sign: convex positive, as estimateCurvatures()) and d1, its eigenvector, projected onto
-/// the tangent plane of n; d2 = n × d1. `area` is estimateCurvatures()'s.
+/// the tangent plane of the welded normal; d2 = n × d1. `area` is estimateCurvatures()'s.
 WeldedCurvatures estimateJetCurvatures(const WeldedMesh& welded, unsigned threads);
 
-/// The unit normals of the same jet fits, (−c1, −c2, 1) in the vertex frame; a vertex
+/// The unit normals of the same jet fits (the second fit's, (−c1, −c2, 1) in its frame); a vertex
 /// without a fit keeps its welded normal. For experiments (the accuracy table measures
 /// Rusinkiewicz's estimator started from them); no option uses them.
 std::vector<glm::dvec3> estimateJetNormals(const WeldedMesh& welded, unsigned threads);
