@@ -1,5 +1,9 @@
 #include "passes/descriptor_chain.hpp"
 
+#include <algorithm>
+
+#include "passes/pyramid_taps.hpp"
+
 namespace ar {
 
 Result<std::unique_ptr<DescriptorChain>> DescriptorChain::create(const VulkanContext& ctx, const DescriptorParams& params) {
@@ -7,15 +11,31 @@ Result<std::unique_ptr<DescriptorChain>> DescriptorChain::create(const VulkanCon
   std::unique_ptr<DescriptorChain> chain(new DescriptorChain());
   chain->params_ = params;
   const std::vector<float> sigmas = params.lod == LodMode::Off ? std::vector<float>{params.sigma} : lodScales(params);
+  int deepest = 0;
   for (float s : sigmas) {
     Level lv;
-    auto taps = GaussianTaps::create(ctx, s);
-    if (!taps) return taps.error();
-    lv.taps = *taps;
-    auto pass = ScaleDescriptorPass::create(ctx, lv.taps, params);
-    if (!pass) return pass.error();
-    lv.pass = std::move(*pass);
+    lv.sigma = s;
+    const int level = params.filter == FilterMode::Pyramid ? pyramidLevel(s, params.pyramidMinSigma) : 0;
+    if (level > 0) {
+      auto pass = PyramidDescriptorPass::create(ctx, s, level, params);
+      if (!pass) return pass.error();
+      lv.pyramid = std::move(*pass);
+      deepest = std::max(deepest, level);
+    } else {
+      auto taps = GaussianTaps::create(ctx, s);
+      if (!taps) return taps.error();
+      lv.taps = *taps;
+      auto pass = ScaleDescriptorPass::create(ctx, lv.taps, params);
+      if (!pass) return pass.error();
+      lv.pass = std::move(*pass);
+    }
     chain->levels_.push_back(std::move(lv));
+  }
+  chain->pyramidLevels_ = deepest;
+  if (deepest > 0) {
+    auto reduce = PyramidReducePass::create(ctx, params);
+    if (!reduce) return reduce.error();
+    chain->reduce_ = std::move(*reduce);
   }
   auto lod = LodBlendPass::create(ctx, params);
   if (!lod) return lod.error();
@@ -25,7 +45,7 @@ Result<std::unique_ptr<DescriptorChain>> DescriptorChain::create(const VulkanCon
 
 std::vector<float> DescriptorChain::scales() const {
   std::vector<float> s;
-  for (const Level& lv : levels_) s.push_back(lv.taps->sigma());
+  for (const Level& lv : levels_) s.push_back(lv.sigma);
   return s;
 }
 
@@ -33,14 +53,33 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
   if (!gbuffer.normal.valid() || !gbuffer.curvature.valid())
     return makeError(ErrorCode::InvalidArgument, "DescriptorChain::addTo needs the G-buffer's normal and curvature images");
   DescriptorImages out;
+  std::vector<PyramidLevelImages> pyramid;
+  if (reduce_) {
+    std::vector<int> need(static_cast<size_t>(pyramidLevels_), 0);
+    for (const Level& lv : levels_)
+      if (lv.pyramid) {
+        int& n = need[static_cast<size_t>(lv.pyramid->level() - 1)];
+        n = std::max(n, lv.pyramid->margin());
+      }
+    pyramid = reduce_->addTo(graph, gbuffer.curvature, gbuffer.normal, requiredPyramidPads(need));
+  }
   for (Level& lv : levels_) {
     DescriptorLevelImages li;
-    li.sigma = lv.taps->sigma();
-    const ScaleDescriptorPass::Outputs f = lv.pass->addTo(graph, {gbuffer.curvature, gbuffer.normal});
-    li.smoothedCurvature = f.smoothed;
-    li.lambda = f.lambda;
-    li.L = f.L;
-    li.S = f.S;
+    li.sigma = lv.sigma;
+    if (lv.pyramid) {
+      const PyramidDescriptorPass::Outputs f =
+          lv.pyramid->addTo(graph, {gbuffer.curvature, pyramid[static_cast<size_t>(lv.pyramid->level() - 1)]});
+      li.smoothedCurvature = f.smoothed;
+      li.lambda = f.lambda;
+      li.L = f.L;
+      li.S = f.S;
+    } else {
+      const ScaleDescriptorPass::Outputs f = lv.pass->addTo(graph, {gbuffer.curvature, gbuffer.normal});
+      li.smoothedCurvature = f.smoothed;
+      li.lambda = f.lambda;
+      li.L = f.L;
+      li.S = f.S;
+    }
     out.levels.push_back(li);
   }
   auto sigma = lod_->addTargetSigma(graph, {gbuffer.curvature, sigmaMap});
@@ -81,11 +120,19 @@ Result<void> DescriptorChain::setParams(const DescriptorParams& p) {
   if (p.lod == LodMode::Off && params_.lod == LodMode::Off && p.sigma != params_.sigma)
     return makeError(ErrorCode::InvalidArgument, "sigma = " + sigmaLabel(p.sigma) + ": without LOD the Gaussian scale (" +
                                                      sigmaLabel(params_.sigma) + ") is fixed by the graph; create a new chain");
+  if (p.filter != params_.filter || p.pyramidMinSigma != params_.pyramidMinSigma)
+    return makeError(ErrorCode::InvalidArgument, std::string("filter = ") + filterModeName(p.filter) +
+                                                     ", pyramidMinSigma = " + sigmaLabel(p.pyramidMinSigma) +
+                                                     ": the filtering is fixed by the graph (" +
+                                                     filterModeName(params_.filter) + ", " +
+                                                     sigmaLabel(params_.pyramidMinSigma) + "); create a new chain");
   // Every check first, so that a refusal changes nothing; the passes' own checks cannot fail
   // after these (same validation, and the LOD checks are the LodBlendPass's).
   AR_TRY(lod_->setParams(p));
+  if (reduce_) AR_TRY(reduce_->setParams(p));
   for (Level& lv : levels_) {
-    AR_TRY(lv.pass->setParams(p));
+    if (lv.pass) AR_TRY(lv.pass->setParams(p));
+    if (lv.pyramid) AR_TRY(lv.pyramid->setParams(p));
   }
   params_ = p;
   return {};

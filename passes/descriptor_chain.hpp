@@ -4,7 +4,9 @@
 /// (one at params.sigma with LodMode::Off, else the M geometric scales σ_j)
 ///   DescriptorH → both horizontal filter halves from one read of the G-buffer,
 ///   DescriptorV → k̂*, λ, L, S_j from registers (ScaleDescriptorPass: two passes per scale),
-/// then, with LOD, LodSigma → σ(p) and LodBlend.S → S.
+/// then, with LOD, LodSigma → σ(p) and LodBlend.S → S. With FilterMode::Pyramid a scale of
+/// pyramid level l ≥ 1 (pyramid_taps.hpp) runs PyramidH, PyramidV and PyramidExpand instead
+/// (PyramidDescriptorPass), on the levels PyramidReduce makes once per frame.
 ///
 /// Typical use:
 ///   auto chain = DescriptorChain::create(ctx, params);            // validates, builds kernels
@@ -30,6 +32,8 @@
 #include "engine/vk/context.hpp"
 #include "passes/gbuffer_layout.hpp"
 #include "passes/lod_blend_pass.hpp"
+#include "passes/pyramid_descriptor_pass.hpp"
+#include "passes/pyramid_reduce_pass.hpp"
 #include "passes/scale_descriptor_pass.hpp"
 
 namespace ar {
@@ -70,7 +74,8 @@ public:
   /// Record-time parameters for the next recordings: α, B, γ, αL, β, ε, and σ(p)'s (uniform σ
   /// with LOD, depth range, focus point and radius, uniform/depth/focus switch). Validates
   /// first; refuses, with a message naming the field and changing nothing, what needs a new
-  /// graph: sigma without LOD, lod on/off, to/from map, scales, sigmaMin, sigmaMax with LOD.
+  /// graph: sigma without LOD, lod on/off, to/from map, scales, sigmaMin, sigmaMax with LOD,
+  /// filter, pyramidMinSigma.
   Result<void> setParams(const DescriptorParams& params);
 
   const DescriptorParams& params() const { return params_; }
@@ -78,15 +83,20 @@ public:
   std::vector<float> scales() const;
 
 private:
+  // One scale: exact (taps, pass) or, in the pyramid fast mode above its level 0, pyramid.
   struct Level {
+    float sigma = 0.0f;
     std::shared_ptr<GaussianTaps> taps;
     std::unique_ptr<ScaleDescriptorPass> pass;
+    std::unique_ptr<PyramidDescriptorPass> pyramid;
   };
   DescriptorChain() = default;
 
   DescriptorParams params_{};
   std::vector<Level> levels_;
   std::unique_ptr<LodBlendPass> lod_;
+  std::unique_ptr<PyramidReducePass> reduce_;  ///< with a pyramid scale only
+  int pyramidLevels_ = 0;                      ///< the deepest level a scale uses
 };
 
 } // namespace ar

@@ -9,10 +9,8 @@
 
 namespace ar {
 
-std::vector<float> gaussianTapTable(float sigma, int block) {
-  const std::vector<float> g = gaussianWeights(sigma);
-  const std::vector<float> d = gaussianDerivativeWeights(sigma);
-  const int r = gaussianRadius(sigma);
+std::vector<float> expandTapTable(const std::vector<float>& g, const std::vector<float>& d, int block) {
+  const int r = static_cast<int>(g.size() / 2);
   const int rows = 2 * kFilterMaxRadius + block;
   const size_t row = 2 * static_cast<size_t>(block);  // floats per row: g then g'
   std::vector<float> table(static_cast<size_t>(rows) * row, 0.0f);
@@ -27,15 +25,28 @@ std::vector<float> gaussianTapTable(float sigma, int block) {
   return table;
 }
 
+std::vector<float> gaussianTapTable(float sigma, int block) {
+  return expandTapTable(gaussianWeights(sigma), gaussianDerivativeWeights(sigma), block);
+}
+
 Result<std::shared_ptr<GaussianTaps>> GaussianTaps::create(const VulkanContext& ctx, float sigma) {
   if (!(sigma >= kSigmaLowest && sigma <= kSigmaHighest))
     return makeError(ErrorCode::InvalidArgument, "Gaussian scale sigma = " + sigmaLabel(sigma) + " is outside [0.5, 64]");
-  const std::vector<float> table = gaussianTapTable(sigma);
+  return createFromKernels(ctx, sigma, gaussianWeights(sigma), gaussianDerivativeWeights(sigma));
+}
+
+Result<std::shared_ptr<GaussianTaps>> GaussianTaps::createFromKernels(const VulkanContext& ctx, float sigma,
+                                                                      const std::vector<float>& g,
+                                                                      const std::vector<float>& d) {
+  const int r = static_cast<int>(g.size() / 2);
+  if (g.size() % 2 != 1 || d.size() != g.size() || r > kFilterMaxRadius)
+    return makeError(ErrorCode::InvalidArgument, "filter kernels must have the same odd length, radius at most 192");
+  const std::vector<float> table = expandTapTable(g, d);
   auto buffer = createBufferWithData(ctx, table.data(), table.size() * sizeof(float), VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT);
   if (!buffer) return buffer.error();
   auto taps = std::make_shared<GaussianTaps>();
   taps->sigma_ = sigma;
-  taps->radius_ = gaussianRadius(sigma);
+  taps->radius_ = r;
   taps->buffer_ = std::move(*buffer);
   return taps;
 }

@@ -36,12 +36,20 @@ inline constexpr int kFilterMaxRadius = 192;
 /// The expanded table as floats ((block / 2) · (2·192 + block) vec4), for σ in [0.5, 64] and a
 /// block of kFilterBlock or kWideFilterBlock outputs. Exposed for tests.
 std::vector<float> gaussianTapTable(float sigma, int block = kFilterBlock);
+/// The same table for any pair of kernels (smoothing g, derivative d, both of odd length
+/// 2R + 1 with R ≤ 192, entry t + R), e.g. the designed coarse kernels of pyramid_taps.hpp.
+std::vector<float> expandTapTable(const std::vector<float>& g, const std::vector<float>& d, int block = kFilterBlock);
 
 /// The table of one σ in a uniform buffer, shared by the filter passes of that scale.
 class GaussianTaps {
 public:
   /// Builds and uploads the table; InvalidArgument when σ is outside [0.5, 64].
   static Result<std::shared_ptr<GaussianTaps>> create(const VulkanContext& ctx, float sigma);
+  /// The table of kernels `g` and `d` (expandTapTable()) standing for scale `sigma` (its
+  /// name); InvalidArgument for mismatched or too long kernels.
+  static Result<std::shared_ptr<GaussianTaps>> createFromKernels(const VulkanContext& ctx, float sigma,
+                                                                 const std::vector<float>& g,
+                                                                 const std::vector<float>& d);
 
   float sigma() const { return sigma_; }
   int radius() const { return radius_; }

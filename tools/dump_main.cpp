@@ -145,6 +145,7 @@ ExrFrame exrFrameOf(const RenderedFrame& rf, const FrameConfig& cfg, const Camer
       {"ar.sigmaMin", d.sigmaMin},
       {"ar.sigmaMax", d.sigmaMax},
       {"ar.scales", d.scales},
+      {"ar.filter", std::string(filterModeName(d.filter))},
       {"ar.arm", cfg.style.arm},
       {"ar.xtoon", cfg.style.xtoon},
       {"ar.light", lightDirection(cfg.style)},
@@ -318,7 +319,7 @@ int main(int argc, char** argv) {
   FrameConfig cfg;
   DescriptorParams& d = cfg.descriptor;
   StyleParams& s = cfg.style;
-  std::string mesh, out = "out", alpha = "auto", lod = "off", depthRange, focus, sigmaMap, light, styles = "all";
+  std::string mesh, out = "out", alpha = "auto", lod = "off", filter = "exact", depthRange, focus, sigmaMap, light, styles = "all";
   std::string channels, device, camera = "auto", alphaL = "auto", views, presetOption, dataOption;
   float zoom = 1.0f;
   bool domain = false, listPresets = false;
@@ -359,6 +360,10 @@ int main(int argc, char** argv) {
   app.add_option("--focus", focus, "focus LOD: X,Y focus point in pixels (default: image centre)");
   app.add_option("--focus-radius", d.focusRadius, "focus LOD: radius r > 0 in pixels")->capture_default_str();
   app.add_option("--sigma-map", sigmaMap, "map LOD: PNG/EXR image of σ values (first channel)");
+  app.add_option("--filter", filter, "filtering: exact (SPEC) or pyramid (fast mode for σ >= 2 x --pyramid-min-sigma)")
+      ->capture_default_str();
+  app.add_option("--pyramid-min-sigma", d.pyramidMinSigma, "pyramid: smallest σ at a reduced level [2, 64]")
+      ->capture_default_str();
   app.add_option("--arm", s.arm, "ARM: a built-in name (" + [] {
     std::string n;
     for (auto& a : builtinArmNames()) n += (n.empty() ? "" : "|") + a;
@@ -483,6 +488,9 @@ int main(int argc, char** argv) {
   auto lodMode = parseLodMode(lod);
   if (!lodMode) return fail(lodMode.error().message, 2);
   d.lod = *lodMode;
+  auto filterMode = parseFilterMode(filter);
+  if (!filterMode) return fail(filterMode.error().message, 2);
+  d.filter = *filterMode;
   if (!depthRange.empty()) {
     auto v = parseFloats(depthRange, 2, "--depth-range");
     if (!v) return fail(v.error().message, 2);

@@ -26,6 +26,21 @@ Result<LodMode> parseLodMode(const std::string& name) {
                    "lod = '" + name + "' is not one of off, uniform, depth, focus, map");
 }
 
+const char* filterModeName(FilterMode mode) {
+  switch (mode) {
+    case FilterMode::Exact: return "exact";
+    case FilterMode::Pyramid: return "pyramid";
+  }
+  return "unknown";
+}
+
+Result<FilterMode> parseFilterMode(const std::string& name) {
+  for (FilterMode m : {FilterMode::Exact, FilterMode::Pyramid}) {
+    if (name == filterModeName(m)) return m;
+  }
+  return makeError(ErrorCode::InvalidArgument, "filter = '" + name + "' is not one of exact, pyramid");
+}
+
 namespace {
 
 std::string num(double v) {
@@ -92,6 +107,12 @@ Result<void> validate(const DescriptorParams& p) {
       checkFinite("focusX", p.focusX),
       checkFinite("focusY", p.focusY),
       checkRange("focusRadius", p.focusRadius, 0.0, false, HUGE_VAL, false),
+      (p.filter == FilterMode::Exact || p.filter == FilterMode::Pyramid)
+          ? std::nullopt
+          : std::optional<Error>(makeError(
+                ErrorCode::InvalidArgument,
+                "filter = " + std::to_string(static_cast<int>(p.filter)) + " is not one of exact (0), pyramid (1)")),
+      checkRange("pyramidMinSigma", p.pyramidMinSigma, 2.0, true, 64.0, true),
   };
   for (const auto& e : checks) {
     if (e) return *e;

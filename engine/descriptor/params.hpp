@@ -37,6 +37,23 @@ const char* lodModeName(LodMode mode);
 /// Inverse of lodModeName; InvalidArgument naming the accepted values otherwise.
 Result<LodMode> parseLodMode(const std::string& name);
 
+/// How the Gaussian filters of SPEC sections 5 and 6 are computed.
+enum class FilterMode : int {
+  Exact = 0,    ///< SPEC section 4's kernels at full resolution (the default and the reference)
+  /// Fast mode for large scales: a scale σ ≥ 2·pyramidMinSigma is filtered on a copy of the
+  /// G-buffer's filter inputs reduced l times by 2 (binomial 5-tap prefilter, l the most
+  /// with σ/2^l ≥ pyramidMinSigma, at most 4), with coarse kernels designed so that the whole
+  /// (prefilter ∘ coarse kernel) matches SPEC's truncated g and g' in least squares, then
+  /// read back at full resolution by Catmull-Rom interpolation before the per-pixel steps
+  /// (sections 5–7, unchanged). Smaller scales stay exact. Error against Exact: measured and
+  /// stated in docs/PERFORMANCE.md ("Pyramid fast mode").
+  Pyramid = 1,
+};
+/// "exact" or "pyramid", as written into the EXR attribute `ar.filter` and on command lines.
+const char* filterModeName(FilterMode mode);
+/// Inverse of filterModeName; InvalidArgument naming the accepted values otherwise.
+Result<FilterMode> parseFilterMode(const std::string& name);
+
 /// The parameters of the descriptor. Plain data: copy freely, check with validate().
 /// Units: σ values and focus coordinates in pixels; α in the mesh's curvature units
 /// (1/length); depths in mesh units (linear depth, SPEC section 2).
@@ -102,6 +119,14 @@ struct DescriptorParams {
   float focusX = 0.0f;
   float focusY = 0.0f;
   float focusRadius = 256.0f;
+
+  // --- Filtering (speed; the definition stays SPEC's) ------------------------------------
+  /// Exact (default) or the pyramid fast mode, for the single scale and every LOD scale.
+  FilterMode filter = FilterMode::Exact;
+  /// FilterMode::Pyramid: the smallest σ, in pixels of the reduced level, that a scale is
+  /// filtered at. Range [2, 64] **(choice)**; default 4, the smallest that keeps
+  /// max |ΔS| ≤ 0.01 against Exact on the measured scenes (docs/PERFORMANCE.md).
+  float pyramidMinSigma = 4.0f;
 };
 
 /// Allowed range of σ (SPEC section 4), shared by sigma, sigmaMin/Max and sigmaNear/Far.

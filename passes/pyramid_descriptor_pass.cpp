@@ -1,0 +1,82 @@
+#include "passes/pyramid_descriptor_pass.hpp"
+
+#include "passes/compute_pass.hpp"
+#include "passes/pyramid_taps.hpp"
+
+namespace ar {
+
+Result<std::unique_ptr<PyramidDescriptorPass>> PyramidDescriptorPass::create(const VulkanContext& ctx, float sigma,
+                                                                             int level, const DescriptorParams& params) {
+  if (!(sigma >= kSigmaLowest && sigma <= kSigmaHighest))
+    return makeError(ErrorCode::InvalidArgument, "Gaussian scale sigma = " + sigmaLabel(sigma) + " is outside [0.5, 64]");
+  if (level < 1 || level > kPyramidMaxLevel)
+    return makeError(ErrorCode::InvalidArgument, "pyramid level " + std::to_string(level) + " is outside [1, 4]");
+  std::unique_ptr<PyramidDescriptorPass> pass(new PyramidDescriptorPass());
+  pass->sigma_ = sigma;
+  pass->level_ = level;
+  AR_TRY(pass->setParams(params));
+  const PyramidKernels k = designPyramidKernels(sigma, level);
+  const std::vector<float> g(k.smoothing.begin(), k.smoothing.end()), d(k.derivative.begin(), k.derivative.end());
+  auto taps = GaussianTaps::createFromKernels(ctx, sigma, g, d);
+  if (!taps) return taps.error();
+  pass->taps_ = std::move(*taps);
+  constexpr VkDescriptorType I = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, U = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
+  constexpr VkDescriptorType filterBindings[] = {I, I, U, I, I};
+  constexpr VkDescriptorType expandBindings[] = {I, I, I, I, I, I, I};
+  const SpecConstant radius[] = {pass->taps_->radiusConstant()};
+  const SpecConstant lvl[] = {SpecConstant{1, static_cast<uint32_t>(level)}};
+  auto h = ComputeKernel::create(ctx, "pyramid_filter_h.comp", filterBindings, 0, radius);
+  if (!h) return h.error();
+  auto v = ComputeKernel::create(ctx, "pyramid_filter_v.comp", filterBindings, 0, radius);
+  if (!v) return v.error();
+  auto e = ComputeKernel::create(ctx, "pyramid_expand.comp", expandBindings, sizeof(ExpandPush), lvl);
+  if (!e) return e.error();
+  pass->horizontal_ = std::move(*h);
+  pass->vertical_ = std::move(*v);
+  pass->expand_ = std::move(*e);
+  return pass;
+}
+
+Result<void> PyramidDescriptorPass::setParams(const DescriptorParams& params) {
+  AR_TRY(validate(params));
+  push_.lambdaScale = curvednessScale(sigma_, params);
+  push_.expBeta = emphasisExp(params);
+  push_.epsilon = params.epsilon;
+  return {};
+}
+
+PyramidDescriptorPass::Outputs PyramidDescriptorPass::addTo(RenderGraph& graph, const Inputs& in) {
+  const float s = sigma_;
+  push_.pad = in.level.pad;
+  const uint32_t margin = 2 * static_cast<uint32_t>(in.level.pad);
+  const uint32_t w = pyramidLevelSize(graph.width(), level_) + margin, h = pyramidLevelSize(graph.height(), level_) + margin;
+  Outputs out;
+  out.smoothH = graph.createImage(scaledName("PyramidSmoothH", s), {VK_FORMAT_R32G32B32A32_SFLOAT, w, h});
+  out.gradientH = graph.createImage(scaledName("PyramidGradientH", s), {VK_FORMAT_R32G32B32A32_SFLOAT, w, h});
+  out.fields = graph.createImage(scaledName("PyramidFields", s), {VK_FORMAT_R32G32B32A32_SFLOAT, w, h});
+  out.gradients = graph.createImage(scaledName("PyramidGradients", s), {VK_FORMAT_R32G32B32A32_SFLOAT, w, h});
+  out.smoothed = graph.createImage(scaledName("k1s,k2s", s), {VK_FORMAT_R32G32_SFLOAT});
+  out.lambda = graph.createImage(scaledName("lambda", s), {VK_FORMAT_R32_SFLOAT});
+  out.L = graph.createImage(scaledName("L", s), {VK_FORMAT_R32_SFLOAT});
+  out.S = graph.createImage(scaledName("S", s), {VK_FORMAT_R32G32_SFLOAT});
+  const VkBuffer taps = taps_->buffer();
+  constexpr uint32_t block = kFilterBlock;
+  addComputePass(graph, scaledName("PyramidH", s), horizontal_,
+                 {KernelBinding::reads(0, in.level.inputs), KernelBinding::reads(1, in.level.normalY),
+                  KernelBinding::uniform(2, taps), KernelBinding::writes(3, out.smoothH),
+                  KernelBinding::writes(4, out.gradientH)},
+                 {out.smoothH, block, 1});
+  addComputePass(graph, scaledName("PyramidV", s), vertical_,
+                 {KernelBinding::reads(0, out.smoothH), KernelBinding::reads(1, out.gradientH),
+                  KernelBinding::uniform(2, taps), KernelBinding::writes(3, out.fields),
+                  KernelBinding::writes(4, out.gradients)},
+                 {out.fields, 1, block});
+  addComputePass(graph, scaledName("PyramidExpand", s), expand_,
+                 {KernelBinding::reads(0, out.fields), KernelBinding::reads(1, out.gradients),
+                  KernelBinding::reads(2, in.curvature), KernelBinding::writes(3, out.smoothed),
+                  KernelBinding::writes(4, out.lambda), KernelBinding::writes(5, out.L), KernelBinding::writes(6, out.S)},
+                 {out.S, 1, 1}, &push_, sizeof(ExpandPush));
+  return out;
+}
+
+} // namespace ar

@@ -1,0 +1,74 @@
+#pragma once
+/// @file pyramid_descriptor_pass.hpp
+/// The descriptor of one scale σ in the pyramid fast mode (FilterMode::Pyramid), filtered at
+/// pyramid level l ≥ 1 (passes/pyramid_taps.hpp, PyramidReducePass) in three graph passes:
+///   "PyramidH[σ]" filters the level's inputs along x with the designed coarse kernels:
+///     RGBA32F (Σ m·k̂1·g, Σ m·k̂2·g, Σ m·g, 0) and RGBA32F (a1 ⊗ g', a1 ⊗ g, a2 ⊗ g', a2 ⊗ g);
+///   "PyramidV[σ]" along y: the linear fields RGBA32F (g ⊗ m·k̂1, g ⊗ m·k̂2, g ⊗ m, 0) and
+///     RGBA32F (∂x a1, ∂y a1, ∂x a2, ∂y a2) at the level's size;
+///   "PyramidExpand[σ]" reads both at every full-resolution pixel p (Catmull-Rom at p/2^l) and
+///     writes, as ScaleDescriptorPass does, k̂* (RG32F), λ (R32F), L (R32F) and S (RG32F), with
+///     the same per-pixel helpers (m(p) from the G-buffer).
+/// σ and l are fixed at creation; α is the reduction's, γ, αL, β and ε are record-time
+/// parameters here.
+
+#include <cstdint>
+#include <memory>
+
+#include "engine/descriptor/params.hpp"
+#include "engine/graph/render_graph.hpp"
+#include "passes/gaussian_taps.hpp"
+#include "passes/pyramid_reduce_pass.hpp"
+
+namespace ar {
+
+class PyramidDescriptorPass {
+public:
+  struct Inputs {
+    ImageHandle curvature;      ///< RGBA32F (k1, k2, depth, m), G-buffer (for m(p))
+    PyramidLevelImages level;   ///< the pyramid level this scale is filtered at
+  };
+  struct Outputs {
+    ImageHandle smoothH, gradientH;  ///< RGBA32F, the horizontal halves (level size)
+    ImageHandle fields;              ///< RGBA32F, the smoothed inputs (level size)
+    ImageHandle gradients;           ///< RGBA32F (∂x a1, ∂y a1, ∂x a2, ∂y a2) (level size)
+    ImageHandle smoothed;            ///< RG32F (k̂1*, k̂2*)
+    ImageHandle lambda;              ///< R32F λ
+    ImageHandle L;                   ///< R32F L
+    ImageHandle S;                   ///< RG32F S
+  };
+
+  /// Designs the coarse kernels of `sigma` at `level` (1..kPyramidMaxLevel), uploads them and
+  /// creates the three kernels; InvalidArgument for a bad σ, level or params.
+  static Result<std::unique_ptr<PyramidDescriptorPass>> create(const VulkanContext& ctx, float sigma, int level,
+                                                               const DescriptorParams& params);
+
+  /// Declares the three passes; this object must outlive the compiled graph.
+  Outputs addTo(RenderGraph& graph, const Inputs& inputs);
+
+  /// Takes γ, αL, β and ε for the next recordings (validated first; nothing changes on failure).
+  Result<void> setParams(const DescriptorParams& params);
+
+  float sigma() const { return sigma_; }
+  int level() const { return level_; }
+  /// How far beyond the image (in level pixels) this scale reads its level: the coarse
+  /// kernels' radius plus the interpolation's two.
+  int margin() const { return taps_->radius() + 2; }
+
+private:
+  struct ExpandPush {
+    float lambdaScale;  // σ^(2γ)·K/αL
+    float expBeta;      // exp(β)
+    float epsilon;      // ε
+    int32_t pad;        // the level's margin
+  };
+  PyramidDescriptorPass() = default;
+
+  float sigma_ = 0.0f;
+  int level_ = 0;
+  std::shared_ptr<GaussianTaps> taps_;
+  ComputeKernel horizontal_, vertical_, expand_;
+  ExpandPush push_{};
+};
+
+} // namespace ar

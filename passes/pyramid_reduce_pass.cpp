@@ -1,0 +1,71 @@
+#include "passes/pyramid_reduce_pass.hpp"
+
+#include <algorithm>
+#include <string>
+
+#include "passes/compute_pass.hpp"
+#include "passes/pyramid_taps.hpp"
+
+namespace ar {
+
+Result<std::unique_ptr<PyramidReducePass>> PyramidReducePass::create(const VulkanContext& ctx,
+                                                                     const DescriptorParams& params) {
+  std::unique_ptr<PyramidReducePass> pass(new PyramidReducePass());
+  AR_TRY(pass->setParams(params));
+  constexpr VkDescriptorType I = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
+  constexpr VkDescriptorType bindings[] = {I, I, I, I};
+  auto g = ComputeKernel::create(ctx, "pyramid_reduce_gbuffer.comp", bindings, sizeof(GBufferPush));
+  if (!g) return g.error();
+  auto l = ComputeKernel::create(ctx, "pyramid_reduce_level.comp", bindings, sizeof(LevelPush));
+  if (!l) return l.error();
+  pass->fromGBuffer_ = std::move(*g);
+  pass->fromLevel_ = std::move(*l);
+  return pass;
+}
+
+Result<void> PyramidReducePass::setParams(const DescriptorParams& params) {
+  AR_TRY(validate(params));
+  push_.kOverAlpha = scalingOverAlpha(params);
+  return {};
+}
+
+std::vector<PyramidLevelImages> PyramidReducePass::addTo(RenderGraph& graph, ImageHandle curvature, ImageHandle normal,
+                                                         const std::vector<int>& pads) {
+  std::vector<PyramidLevelImages> out;
+  const int levels = std::min(static_cast<int>(pads.size()), kPyramidMaxLevel);
+  for (int l = 1; l <= levels; ++l) {
+    PyramidLevelImages li;
+    li.level = l;
+    li.pad = pads[static_cast<size_t>(l - 1)];
+    const uint32_t margin = 2 * static_cast<uint32_t>(li.pad);
+    const uint32_t w = pyramidLevelSize(graph.width(), l) + margin, h = pyramidLevelSize(graph.height(), l) + margin;
+    // Appended, not `"[" + string`: GCC 12's -Wrestrict misfires on that (gaussian_taps.cpp).
+    auto named = [l](const char* base) {
+      return std::string(base).append(1, '[').append(std::to_string(l)).append(1, ']');
+    };
+    li.inputs = graph.createImage(named("PyramidInputs"), {VK_FORMAT_R32G32B32A32_SFLOAT, w, h});
+    li.normalY = graph.createImage(named("PyramidNormalY"), {VK_FORMAT_R32_SFLOAT, w, h});
+    const bool first = l == 1;
+    const ImageHandle a = first ? curvature : out.back().inputs, b = first ? normal : out.back().normalY;
+    const std::vector<KernelBinding> bindings = {KernelBinding::reads(0, a), KernelBinding::reads(1, b),
+                                                 KernelBinding::writes(2, li.inputs), KernelBinding::writes(3, li.normalY)};
+    if (first) {
+      push_.padOut = li.pad;
+      addComputePass(graph, named("PyramidReduce"), fromGBuffer_, bindings, {li.inputs, 1, 1}, &push_, sizeof(GBufferPush));
+    } else {
+      LevelPush& lp = levelPush_[static_cast<size_t>(l - 1)];
+      lp = {out.back().pad, li.pad};
+      addComputePass(graph, named("PyramidReduce"), fromLevel_, bindings, {li.inputs, 1, 1}, &lp, sizeof(LevelPush));
+    }
+    out.push_back(li);
+  }
+  return out;
+}
+
+std::vector<int> requiredPyramidPads(const std::vector<int>& need) {
+  std::vector<int> pads(need);
+  for (size_t i = pads.size(); i-- > 1;) pads[i - 1] = std::max(pads[i - 1], 2 * pads[i] + 2);
+  return pads;
+}
+
+} // namespace ar

@@ -1,0 +1,133 @@
+#include "passes/pyramid_taps.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "engine/descriptor/params.hpp"
+
+namespace ar {
+
+int pyramidLevel(float sigma, float minCoarseSigma) {
+  int level = 0;
+  while (level < kPyramidMaxLevel && double(sigma) / std::ldexp(1.0, level + 1) >= double(minCoarseSigma)) ++level;
+  return level;
+}
+
+unsigned pyramidLevelSize(unsigned size, int level) {
+  const unsigned step = 1u << level;
+  return (size + step - 1) / step;
+}
+
+std::vector<double> pyramidPrefilter(int level) {
+  static constexpr double b[5] = {1 / 16.0, 4 / 16.0, 6 / 16.0, 4 / 16.0, 1 / 16.0};
+  std::vector<double> p = {1.0};
+  int half = 0;
+  for (int k = 0; k < level; ++k) {
+    // One more reduction: the binomial taps sit 2^k fine pixels apart.
+    const int step = 1 << k, next = half + 2 * step;
+    std::vector<double> q(static_cast<size_t>(2 * next + 1), 0.0);
+    for (int j = -2; j <= 2; ++j)
+      for (int u = -half; u <= half; ++u) q[static_cast<size_t>(u + j * step + next)] += b[j + 2] * p[static_cast<size_t>(u + half)];
+    p = std::move(q);
+    half = next;
+  }
+  return p;
+}
+
+namespace {
+
+// Least squares min |B c − target|² subject to m·c = 1, through its KKT system (n + 1
+// unknowns), by Gaussian elimination with partial pivoting. n ≤ 2·100 + 1: small.
+std::vector<double> constrainedFit(int level, int rc, const std::vector<double>& target, bool derivative) {
+  const std::vector<double> P = pyramidPrefilter(level);
+  const int half = static_cast<int>(P.size() / 2), step = 1 << level;
+  const int r = static_cast<int>(target.size() / 2);
+  const int span = std::max(r, rc * step + half);
+  const int n = 2 * rc + 1, k = n + 1;
+  auto basis = [&](int t, int u) {  // column t (−rc..rc) at fine offset u
+    const int v = u - t * step;
+    return v >= -half && v <= half ? P[static_cast<size_t>(v + half)] : 0.0;
+  };
+  std::vector<double> A(static_cast<size_t>(k * k), 0.0), rhs(static_cast<size_t>(k), 0.0);
+  for (int u = -span; u <= span; ++u) {
+    const double tg = u >= -r && u <= r ? target[static_cast<size_t>(u + r)] : 0.0;
+    const double moment = derivative ? -double(u) : 1.0;
+    for (int i = 0; i < n; ++i) {
+      const double bi = basis(i - rc, u);
+      if (bi == 0.0) continue;
+      rhs[static_cast<size_t>(i)] += bi * tg;
+      A[static_cast<size_t>(i * k + n)] += bi * moment;  // constraint row/column
+      for (int j = 0; j < n; ++j) A[static_cast<size_t>(i * k + j)] += bi * basis(j - rc, u);
+    }
+  }
+  for (int i = 0; i < n; ++i) A[static_cast<size_t>(n * k + i)] = A[static_cast<size_t>(i * k + n)];
+  rhs[static_cast<size_t>(n)] = 1.0;
+  for (int c = 0; c < k; ++c) {
+    int piv = c;
+    for (int row = c + 1; row < k; ++row)
+      if (std::abs(A[static_cast<size_t>(row * k + c)]) > std::abs(A[static_cast<size_t>(piv * k + c)])) piv = row;
+    if (piv != c) {
+      for (int j = 0; j < k; ++j) std::swap(A[static_cast<size_t>(c * k + j)], A[static_cast<size_t>(piv * k + j)]);
+      std::swap(rhs[static_cast<size_t>(c)], rhs[static_cast<size_t>(piv)]);
+    }
+    const double d = A[static_cast<size_t>(c * k + c)];
+    for (int row = c + 1; row < k; ++row) {
+      const double f = A[static_cast<size_t>(row * k + c)] / d;
+      if (f == 0.0) continue;
+      for (int j = c; j < k; ++j) A[static_cast<size_t>(row * k + j)] -= f * A[static_cast<size_t>(c * k + j)];
+      rhs[static_cast<size_t>(row)] -= f * rhs[static_cast<size_t>(c)];
+    }
+  }
+  for (int row = k - 1; row >= 0; --row) {
+    double s = rhs[static_cast<size_t>(row)];
+    for (int j = row + 1; j < k; ++j) s -= A[static_cast<size_t>(row * k + j)] * rhs[static_cast<size_t>(j)];
+    rhs[static_cast<size_t>(row)] = s / A[static_cast<size_t>(row * k + row)];
+  }
+  rhs.resize(static_cast<size_t>(n));
+  return rhs;
+}
+
+} // namespace
+
+PyramidKernels designPyramidKernels(float sigma, int level) {
+  PyramidKernels out;
+  out.level = level;
+  const int r = gaussianRadius(sigma), half = 2 * ((1 << level) - 1);
+  out.radius = (r + half + (1 << level) - 1) >> level;  // ceil((R + half) / 2^l): K covers g
+  // SPEC section 4's kernels in double (gaussianWeights() rounds to float).
+  const double s2 = 2.0 * double(sigma) * double(sigma);
+  std::vector<double> g(static_cast<size_t>(2 * r + 1)), d(g.size());
+  double sum = 0.0, moment = 0.0;
+  for (int t = -r; t <= r; ++t) {
+    const double e = std::exp(-double(t) * double(t) / s2);
+    sum += e;
+    moment += double(t) * double(t) * e;
+  }
+  for (int t = -r; t <= r; ++t) {
+    const double e = std::exp(-double(t) * double(t) / s2);
+    g[static_cast<size_t>(t + r)] = e / sum;
+    d[static_cast<size_t>(t + r)] = -double(t) * e / moment;
+  }
+  if (level == 0) {
+    out.radius = r;
+    out.smoothing = g;
+    out.derivative = d;
+    return out;
+  }
+  out.smoothing = constrainedFit(level, out.radius, g, false);
+  out.derivative = constrainedFit(level, out.radius, d, true);
+  return out;
+}
+
+std::vector<double> pyramidEffectiveKernel(const std::vector<double>& coarse, int level) {
+  const std::vector<double> P = pyramidPrefilter(level);
+  const int half = static_cast<int>(P.size() / 2), step = 1 << level, rc = static_cast<int>(coarse.size() / 2);
+  const int span = rc * step + half;
+  std::vector<double> k(static_cast<size_t>(2 * span + 1), 0.0);
+  for (int t = -rc; t <= rc; ++t)
+    for (int v = -half; v <= half; ++v)
+      k[static_cast<size_t>(t * step + v + span)] += coarse[static_cast<size_t>(t + rc)] * P[static_cast<size_t>(v + half)];
+  return k;
+}
+
+} // namespace ar
