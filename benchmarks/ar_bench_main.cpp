@@ -31,6 +31,7 @@
 #include "engine/scene/default_scene.hpp"
 #include "renderer/frame_renderer.hpp"
 #include "engine/vk/context.hpp"
+#include "passes/pyramid_taps.hpp"
 
 namespace {
 
@@ -236,7 +237,7 @@ int main(int argc, char** argv) {
   std::string jsonPath, markdownPath, device;
   std::string dataDir = std::string(AR_SOURCE_DIR) + "/../shared/data";
   int repeats = -1, warmup = -1, curvatureRepeats = -1;
-  std::vector<std::string> resolutions, lods, meshes, styles;
+  std::vector<std::string> resolutions, lods, meshes, styles, filters;
   std::vector<float> sigmas;
   app.add_flag("--quick", quick, "Small matrix: 1280x720 and 1920x1080, sigma 1,2,4,8, LOD off/4, one mesh, one style, 3 repeats");
   app.add_option("--json", jsonPath, "Write every figure as JSON to this file");
@@ -249,6 +250,9 @@ int main(int argc, char** argv) {
   app.add_option("--resolutions", resolutions, "WIDTHxHEIGHT list")->delimiter(',');
   app.add_option("--sigmas", sigmas, "sigma list (pixels), each in [0.5, 64]")->delimiter(',')->check(CLI::Range(0.5f, 64.0f));
   app.add_option("--lod", lods, "'off' and/or LOD scale counts (focus mode, sigma 1..8)")->delimiter(',');
+  app.add_option("--filters", filters,
+                 "exact and/or pyramid (the fast mode; rows where it changes no scale are skipped); default both")
+      ->delimiter(',');
   app.add_option("--meshes", meshes, "Mesh list: scene-10k, scene-60k, scene-250k, scene-1m, bunny, or file paths")->delimiter(',');
   app.add_option("--styles", styles, "Style list: cel, cartoon, minimal, exaggerated, descriptor")->delimiter(',');
   app.add_flag("--no-peer", noPeer, "Do not run the OpenCV peer");
@@ -268,7 +272,8 @@ int main(int argc, char** argv) {
   }
 
   if (!startProbeSize.empty()) return startProbe(startProbeSize, processStart);
-  const bool custom = !resolutions.empty() || !sigmas.empty() || !lods.empty() || !meshes.empty() || !styles.empty();
+  const bool custom = !resolutions.empty() || !sigmas.empty() || !lods.empty() || !meshes.empty() || !styles.empty() ||
+                      !filters.empty();
   const std::string preset = custom ? "custom" : (quick ? "quick" : "full");
   RunSettings settings;
   settings.warmup = warmup >= 0 ? warmup : (quick ? 1 : 2);
@@ -283,6 +288,7 @@ int main(int argc, char** argv) {
     std::vector<int> lods;
     std::vector<std::string> meshes;
     std::vector<Style> styles;
+    std::vector<FilterMode> filters;
   };
   auto parseAxis = [&](Axis& a) -> Result<void> {
     for (const std::string& r : resolutions) {
@@ -302,10 +308,16 @@ int main(int argc, char** argv) {
       if (!p) return makeError(ErrorCode::InvalidArgument, "--styles: " + p.error().message);
       a.styles.push_back(*p);
     }
+    for (const std::string& f : filters) {
+      auto p = parseFilterMode(f);
+      if (!p) return makeError(ErrorCode::InvalidArgument, "--filters: " + p.error().message);
+      a.filters.push_back(*p);
+    }
     return {};
   };
   // Quick defaults are also the defaults of the axes a custom run leaves out.
-  const Axis quickAxis{{{1280, 720}, {1920, 1080}}, {1, 2, 4, 8}, {0, 4}, {"scene-60k"}, {Style::Cel}};
+  const std::vector<FilterMode> bothFilters{FilterMode::Exact, FilterMode::Pyramid}, exactOnly{FilterMode::Exact};
+  const Axis quickAxis{{{1280, 720}, {1920, 1080}}, {1, 2, 4, 8}, {0, 4}, {"scene-60k"}, {Style::Cel}, bothFilters};
   std::vector<Axis> sweeps;
   if (custom) {
     Axis a;
@@ -318,15 +330,18 @@ int main(int argc, char** argv) {
     if (a.lods.empty()) a.lods = quickAxis.lods;
     if (a.meshes.empty()) a.meshes = quickAxis.meshes;
     if (a.styles.empty()) a.styles = quickAxis.styles;
+    if (a.filters.empty()) a.filters = quickAxis.filters;
     sweeps.push_back(a);
   } else if (quick) {
     sweeps.push_back(quickAxis);
   } else {
     // Full: every resolution × σ × LOD on the 60k scene; every mesh and every style at
     // 1920×1080, σ = 2.
-    sweeps.push_back({{{1280, 720}, {1920, 1080}, {3840, 2160}}, {1, 2, 4, 8}, {0, 4}, {"scene-60k"}, {Style::Cel}});
-    sweeps.push_back({{{1920, 1080}}, {2}, {0}, {"scene-10k", "scene-250k", "scene-1m", "bunny"}, {Style::Cel}});
-    sweeps.push_back({{{1920, 1080}}, {2}, {0}, {"scene-60k"}, {Style::Cartoon, Style::Minimal, Style::Exaggerated, Style::Descriptor}});
+    sweeps.push_back({{{1280, 720}, {1920, 1080}, {3840, 2160}}, {1, 2, 4, 8, 16}, {0, 4}, {"scene-60k"}, {Style::Cel},
+                      bothFilters});
+    sweeps.push_back({{{1920, 1080}}, {2}, {0}, {"scene-10k", "scene-250k", "scene-1m", "bunny"}, {Style::Cel}, exactOnly});
+    sweeps.push_back({{{1920, 1080}}, {2}, {0}, {"scene-60k"}, {Style::Cartoon, Style::Minimal, Style::Exaggerated, Style::Descriptor},
+                      exactOnly});
   }
 
   // Meshes, in first-use order, validated before anything runs.
@@ -406,40 +421,50 @@ int main(int argc, char** argv) {
       for (Style style : a.styles)
         for (const Resolution& res : a.res)
           for (int lod : a.lods)
-            for (size_t si = 0; si < (lod == 0 ? a.sigmas.size() : 1); ++si) {
-              FrameCase c;
-              c.mesh = spec.name;
-              c.width = res.w;
-              c.height = res.h;
-              c.style = style;
-              c.params.alphaMode = AlphaMode::Fixed;
-              c.params.alpha = mesh.autoAlpha;  // SPEC's `auto`, resolved once per mesh
-              if (lod == 0) {
-                c.params.sigma = a.sigmas[si];
-              } else {
-                // Figure 5's use: fine scale at a focus point (the image centre), coarse
-                // at half the image height from it.
-                c.params.lod = LodMode::Focus;
-                c.params.scales = lod;
-                c.params.sigmaMin = 1.0f;
-                c.params.sigmaMax = 8.0f;
-                c.params.focusX = 0.5f * static_cast<float>(res.w);
-                c.params.focusY = 0.5f * static_cast<float>(res.h);
-                c.params.focusRadius = 0.5f * static_cast<float>(res.h);
+            for (size_t si = 0; si < (lod == 0 ? a.sigmas.size() : 1); ++si)
+              for (FilterMode filter : a.filters) {
+                FrameCase c;
+                c.mesh = spec.name;
+                c.width = res.w;
+                c.height = res.h;
+                c.style = style;
+                c.params.alphaMode = AlphaMode::Fixed;
+                c.params.alpha = mesh.autoAlpha;  // SPEC's `auto`, resolved once per mesh
+                if (lod == 0) {
+                  c.params.sigma = a.sigmas[si];
+                } else {
+                  // Figure 5's use: fine scale at a focus point (the image centre), coarse
+                  // at half the image height from it.
+                  c.params.lod = LodMode::Focus;
+                  c.params.scales = lod;
+                  c.params.sigmaMin = 1.0f;
+                  c.params.sigmaMax = 8.0f;
+                  c.params.focusX = 0.5f * static_cast<float>(res.w);
+                  c.params.focusY = 0.5f * static_cast<float>(res.h);
+                  c.params.focusRadius = 0.5f * static_cast<float>(res.h);
+                }
+                c.params.filter = filter;
+                if (filter == FilterMode::Pyramid) {
+                  // A row of the fast mode only where it changes a scale (else it is the exact row).
+                  const std::vector<float> scales =
+                      c.params.lod == LodMode::Off ? std::vector<float>{c.params.sigma} : lodScales(c.params);
+                  bool changes = false;
+                  for (float sc : scales) changes = changes || pyramidLevel(sc, c.params.pyramidMinSigma) > 0;
+                  if (!changes) continue;
+                }
+                std::cerr << "ar-bench: " << spec.name << " " << res.w << "x" << res.h << " " << c.scalesLabel() << " "
+                          << styleName(style) << "\n";
+                auto f = benchFrame(**ctx, mesh, c, settings);
+                if (!f) {
+                  const std::string what = spec.name + " " + std::to_string(res.w) + "x" + std::to_string(res.h) + " " +
+                                           c.scalesLabel() + " " + styleName(style);
+                  std::cerr << "ar-bench: failed: " << what << ": " << f.error().describe() << "\n";
+                  report.skipped.push_back({what, f.error().describe()});
+                  ++failures;
+                  continue;
+                }
+                report.frames.push_back(std::move(*f));
               }
-              std::cerr << "ar-bench: " << spec.name << " " << res.w << "x" << res.h << " " << c.scalesLabel() << " "
-                        << styleName(style) << "\n";
-              auto f = benchFrame(**ctx, mesh, c, settings);
-              if (!f) {
-                const std::string what = spec.name + " " + std::to_string(res.w) + "x" + std::to_string(res.h) + " " +
-                                         c.scalesLabel() + " " + styleName(style);
-                std::cerr << "ar-bench: failed: " << what << ": " << f.error().describe() << "\n";
-                report.skipped.push_back({what, f.error().describe()});
-                ++failures;
-                continue;
-              }
-              report.frames.push_back(std::move(*f));
-            }
     }
   }
   if (start || !custom) {

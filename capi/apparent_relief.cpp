@@ -4,6 +4,7 @@
 // failures through the context's callback and the thread's last-error string.
 #include "apparent_relief/apparent_relief.h"
 
+#include <cstddef>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -173,8 +174,12 @@ bool sizeOk(const S* s) { return s->structSize >= sizeof(S); }
 
 ar::Style styleOfBit(uint32_t bit) { return static_cast<ar::Style>(bit); }
 
+// The size of ArDescriptorParams in 1.0, before `filter` and `pyramidMinSigma`: such a
+// struct is accepted and gets their defaults.
+constexpr size_t kDescriptorParamsV10 = offsetof(ArDescriptorParams, filter);
+
 ar::Result<ar::DescriptorParams> toDescriptor(const ArDescriptorParams& p, const ar::Mesh* mesh) {
-  if (p.structSize < sizeof(ArDescriptorParams))
+  if (p.structSize < kDescriptorParamsV10)
     return ar::makeError(ar::ErrorCode::InvalidArgument, "ArDescriptorParams::structSize is too small");
   if (p.lod < AR_LOD_OFF || p.lod > AR_LOD_FOCUS)
     return ar::makeError(ar::ErrorCode::InvalidArgument, "ArDescriptorParams::lod = " + std::to_string(p.lod) + " is not an ArLodMode");
@@ -206,6 +211,13 @@ ar::Result<ar::DescriptorParams> toDescriptor(const ArDescriptorParams& p, const
   d.focusX = p.focusX;
   d.focusY = p.focusY;
   d.focusRadius = p.focusRadius;
+  if (p.structSize >= sizeof(ArDescriptorParams)) {
+    if (p.filter != AR_FILTER_EXACT && p.filter != AR_FILTER_PYRAMID)
+      return ar::makeError(ar::ErrorCode::InvalidArgument,
+                           "ArDescriptorParams::filter = " + std::to_string(p.filter) + " is not an ArFilterMode");
+    d.filter = static_cast<ar::FilterMode>(p.filter);
+    d.pyramidMinSigma = p.pyramidMinSigma;
+  }
   AR_TRY(ar::validate(d));
   return d;
 }
@@ -535,6 +547,8 @@ void arDefaultDescriptorParams(ArDescriptorParams* p) {
   p->focusX = d.focusX;
   p->focusY = d.focusY;
   p->focusRadius = d.focusRadius;
+  p->filter = static_cast<ArFilterMode>(static_cast<int>(d.filter));
+  p->pyramidMinSigma = d.pyramidMinSigma;
 }
 
 void arDefaultStyleParams(ArStyleParams* p) {

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -154,6 +155,53 @@ TEST(ArDump, CompressionChoicesKeepTheDataAndTheStageBreakdownIsPrinted) {
     }
     EXPECT_EQ(pngs[k], pngs[0]) << "PNG " << k << ": same pixels at every zlib level";
   }
+}
+
+// The pyramid fast mode on real meshes, through the tool: the EXR says which filtering made
+// it, and S stays within the mode's budget (max |ΔS| ≤ 0.01) of the exact frame.
+TEST(ArDump, PyramidFilterStaysWithinItsBudgetOnRealMeshes) {
+  for (const char* mesh : {"meshes/stanford-bunny.obj", "meshes/fandisk.obj", "gltf/suzanne.gltf"}) {
+    for (const char* sigma : {"8", "16"}) {
+      std::vector<ar::ExrFrame> frames;
+      for (const char* filter : {"exact", "pyramid"}) {
+        const std::string dir = tempDir("pyramid");
+        const ToolRun r = runDump(std::string(AR_SHARED_DATA_DIR) + "/" + mesh + " -o " + dir +
+                                  " --width 200 --height 150 --style cel --channels S.X,S.Y,mask --sigma " + sigma +
+                                  " --filter " + filter);
+        ASSERT_EQ(r.exitCode, 0) << mesh << " " << filter << ": " << r.err;
+        auto f = ar::readExrFrame(dir + "/frame_0000.exr");
+        ASSERT_TRUE(f) << f.error().describe();
+        const ar::ExrAttribute* a = f->attribute("ar.filter");
+        ASSERT_NE(a, nullptr);
+        EXPECT_EQ(std::get<std::string>(a->value), filter);
+        frames.push_back(std::move(*f));
+        fs::remove_all(dir);
+      }
+      double worst = 0.0, covered = 0.0;
+      for (const char* c : {"S.X", "S.Y"}) {
+        const ar::ExrChannel *e = frames[0].channel(c), *p = frames[1].channel(c);
+        ASSERT_TRUE(e && p);
+        for (size_t i = 0; i < e->data.size(); ++i) {
+          ASSERT_TRUE(std::isfinite(p->data[i])) << c << " " << i;
+          worst = std::max(worst, double(std::abs(e->data[i] - p->data[i])));
+        }
+      }
+      for (float m : frames[0].channel("mask")->data) covered += m;
+      std::printf("%s sigma %s: pyramid vs exact max |dS| %.4f (%g covered pixels)\n", mesh, sigma, worst, covered);
+      EXPECT_GT(covered, 1000.0) << mesh;
+      EXPECT_LE(worst, 0.01) << mesh << " sigma " << sigma;
+    }
+  }
+  // A filter name that does not exist is refused before anything is rendered.
+  const std::string dir = tempDir("pyramid-bad");
+  const ToolRun bad = runDump("-o " + dir + " --width 40 --height 24 --filter fast");
+  EXPECT_EQ(bad.exitCode, 2);
+  EXPECT_NE(bad.err.find("filter"), std::string::npos) << bad.err;
+  EXPECT_EQ(filesIn(dir), 0u);
+  const ToolRun low = runDump("-o " + dir + " --width 40 --height 24 --filter pyramid --pyramid-min-sigma 1");
+  EXPECT_EQ(low.exitCode, 2);
+  EXPECT_NE(low.err.find("pyramidMinSigma"), std::string::npos) << low.err;
+  EXPECT_EQ(filesIn(dir), 0u);
 }
 
 TEST(ArDump, ExportsBuiltinTextures) {

@@ -10,6 +10,8 @@
 //  - random call sequences: every call answers with a result, the view keeps working.
 #include <gtest/gtest.h>
 
+#include <cstddef>
+
 #include <malloc.h>
 #include <unistd.h>
 
@@ -410,6 +412,69 @@ TEST_F(CApiTest, StaleHandlesAndStructSizes) {
   arDestroyView(view);  // twice: a no-op
   arDestroyContext(c);
   EXPECT_EQ(arCreateMesh(c, nullptr, &mesh), AR_ERROR_INVALID_HANDLE);
+  expectErrors();
+}
+
+// The fast-mode fields appended in 0.2: defaults, a pyramid view (two passes more at σ = 8:
+// the reduction and the expansion), a 0.1-sized struct accepted with the defaults (whatever
+// lies beyond its size), a bad mode refused, and the mode fixed for the view's life.
+TEST_F(CApiTest, PyramidFilterAndTheFirstVersionOfDescriptorParams) {
+  ArContext c = makeContext();
+  ASSERT_NE(c, nullptr);
+  ArMesh mesh = makeMesh(c, sphere());
+  ASSERT_NE(mesh, nullptr);
+  ArDescriptorParams dp;
+  arDefaultDescriptorParams(&dp);
+  EXPECT_EQ(dp.filter, AR_FILTER_EXACT);
+  EXPECT_EQ(dp.pyramidMinSigma, 4.0f);
+  dp.sigma = 8.0f;
+  auto passesOf = [&](const ArDescriptorParams& p, ArResult* created) {
+    ArViewCreateInfo vi = AR_VIEW_CREATE_INFO_INIT;
+    vi.width = 40;
+    vi.height = 30;
+    vi.mesh = mesh;
+    vi.styles = AR_STYLE_CEL_BIT;
+    vi.descriptor = &p;
+    ArView view = nullptr;
+    *created = arCreateView(c, &vi, &view);
+    if (*created != AR_SUCCESS) return uint32_t(0);
+    ArRecordInfo ri = AR_RECORD_INFO_INIT;
+    EXPECT_EQ(recordAndSubmit(view, ri), AR_SUCCESS) << arGetLastError(c);
+    ArMemoryInfo mem{};
+    mem.structSize = sizeof mem;
+    EXPECT_EQ(arGetViewMemory(view, &mem), AR_SUCCESS);
+    if (p.structSize >= sizeof(ArDescriptorParams) && p.filter == AR_FILTER_PYRAMID) {
+      ArDescriptorParams other = p;
+      other.filter = AR_FILTER_EXACT;
+      EXPECT_EQ(arSetViewParams(view, &other, nullptr), AR_ERROR_INVALID_ARGUMENT);
+      EXPECT_NE(std::string(arGetLastError(c)).find("filter"), std::string::npos) << arGetLastError(c);
+    }
+    arDestroyView(view);
+    return mem.passes;
+  };
+  ArResult r = AR_SUCCESS;
+  const uint32_t exact = passesOf(dp, &r);
+  ASSERT_EQ(r, AR_SUCCESS) << arGetLastError(c);
+  ArDescriptorParams fast = dp;
+  fast.filter = AR_FILTER_PYRAMID;
+  EXPECT_EQ(passesOf(fast, &r), exact + 2);
+  ASSERT_EQ(r, AR_SUCCESS) << arGetLastError(c);
+  ArDescriptorParams old = fast;
+  old.structSize = static_cast<uint32_t>(offsetof(ArDescriptorParams, filter));
+  old.filter = static_cast<ArFilterMode>(7);  // beyond the given size: never read
+  EXPECT_EQ(passesOf(old, &r), exact);
+  EXPECT_EQ(r, AR_SUCCESS) << arGetLastError(c);
+  ArDescriptorParams bad = fast;
+  bad.filter = static_cast<ArFilterMode>(7);
+  passesOf(bad, &r);
+  EXPECT_EQ(r, AR_ERROR_INVALID_ARGUMENT);
+  bad = fast;
+  bad.pyramidMinSigma = 1.0f;
+  passesOf(bad, &r);
+  EXPECT_EQ(r, AR_ERROR_INVALID_ARGUMENT);
+  EXPECT_NE(std::string(arGetLastError(c)).find("pyramidMinSigma"), std::string::npos) << arGetLastError(c);
+  arDestroyMesh(mesh);
+  arDestroyContext(c);
   expectErrors();
 }
 

@@ -87,7 +87,9 @@ std::string toJson(const BenchReport& r) {
       << ", \"width\": " << f.config.width << ", \"height\": " << f.config.height << ", \"style\": "
       << str(styleName(f.config.style)) << ",\n     \"sigma\": " << num(p.sigma) << ", \"lod\": " << str(lodModeName(p.lod))
       << ", \"scales\": " << (p.lod == LodMode::Off ? 1 : p.scales) << ", \"sigma_min\": " << num(p.sigmaMin)
-      << ", \"sigma_max\": " << num(p.sigmaMax) << ", \"alpha\": " << num(p.alpha) << ",\n";
+      << ", \"sigma_max\": " << num(p.sigmaMax) << ", \"alpha\": " << num(p.alpha)
+      << ", \"filter\": " << str(filterModeName(p.filter)) << ", \"pyramid_min_sigma\": " << num(p.pyramidMinSigma)
+      << ",\n";
     o << "     \"gpu_ms\": " << summaryJson(f.gpu) << ",\n";
     o << "     \"wall_ms\": " << summaryJson(f.wall) << ",\n";
     o << "     \"stages_ms\": {";

@@ -186,7 +186,9 @@ std::string FrameCase::scalesLabel() const {
   else
     std::snprintf(buf, sizeof buf, "LOD %d (%g–%g, %s)", params.scales, static_cast<double>(params.sigmaMin),
                   static_cast<double>(params.sigmaMax), lodModeName(params.lod));
-  return buf;
+  std::string label(buf);
+  if (params.filter != FilterMode::Exact) label.append(", ").append(filterModeName(params.filter));
+  return label;
 }
 
 Result<FrameResult> benchFrame(const VulkanContext& ctx, const Mesh& mesh, const FrameCase& c,

@@ -83,7 +83,7 @@ struct FrameCase {
   uint32_t width = 1280, height = 720;
   DescriptorParams params{};  ///< α resolved (fixed) by the caller
   Style style = Style::Cel;
-  /// "σ = 2" or "LOD 4 (1–8)": how the row is labelled.
+  /// "σ = 2" or "LOD 4 (1–8)", with ", pyramid" in the fast mode: how the row is labelled.
   std::string scalesLabel() const;
 };
 

@@ -42,7 +42,7 @@
 #include <vulkan/vulkan_core.h>
 
 #define AR_VERSION_MAJOR 0
-#define AR_VERSION_MINOR 1
+#define AR_VERSION_MINOR 2
 #define AR_VERSION_PATCH 0
 /** Encoded as Vulkan's VK_MAKE_VERSION: major << 22 | minor << 12 | patch. */
 #define AR_MAKE_VERSION(major, minor, patch) \
@@ -232,6 +232,14 @@ typedef enum ArLodMode {
   AR_LOD_OFF = 0, AR_LOD_UNIFORM = 1, AR_LOD_DEPTH = 2, AR_LOD_FOCUS = 3
 } ArLodMode;
 
+/** How the Gaussian filters are computed (DescriptorParams::filter in the C++ API). */
+typedef enum ArFilterMode {
+  AR_FILTER_EXACT = 0,   /**< SPEC's kernels at full resolution: the definition (default) */
+  AR_FILTER_PYRAMID = 1  /**< fast mode: scales σ ≥ 2·pyramidMinSigma filtered on a reduced
+                              copy of the G-buffer; max |ΔS| ≤ 0.01 against exact at the
+                              default pyramidMinSigma (docs/PERFORMANCE.md) */
+} ArFilterMode;
+
 typedef struct ArDescriptorParams {
   uint32_t structSize;                  /**< sizeof(ArDescriptorParams) */
   float sigma;                          /**< Gaussian scale in pixels, [0.5, 64]; default 2 */
@@ -248,6 +256,9 @@ typedef struct ArDescriptorParams {
   float sigmaNear, sigmaFar;            /**< AR_LOD_DEPTH: scales at them; default 1, 8 */
   float focusX, focusY;                 /**< AR_LOD_FOCUS: focus point in pixels (x right, y down) */
   float focusRadius;                    /**< AR_LOD_FOCUS: radius where σ reaches sigmaMax; default 256 */
+  /* Added in 0.2: a struct whose structSize ends before here (a 0.1 host) gets their defaults. */
+  ArFilterMode filter;                  /**< default AR_FILTER_EXACT; fixed when the view is created */
+  float pyramidMinSigma;                /**< AR_FILTER_PYRAMID: smallest σ at a reduced level, [2, 64]; default 4 */
 } ArDescriptorParams;
 
 typedef struct ArStyleParams {
