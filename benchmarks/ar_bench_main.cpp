@@ -239,6 +239,7 @@ int main(int argc, char** argv) {
   int repeats = -1, warmup = -1, curvatureRepeats = -1;
   std::vector<std::string> resolutions, lods, meshes, styles, filters;
   std::vector<float> sigmas;
+  float pyramidMinSigma = DescriptorParams{}.pyramidMinSigma;
   app.add_flag("--quick", quick, "Small matrix: 1280x720 and 1920x1080, sigma 1,2,4,8, LOD off/4, one mesh, one style, 3 repeats");
   app.add_option("--json", jsonPath, "Write every figure as JSON to this file");
   app.add_option("--markdown", markdownPath, "Write the Markdown tables to this file instead of stdout");
@@ -253,6 +254,8 @@ int main(int argc, char** argv) {
   app.add_option("--filters", filters,
                  "exact and/or pyramid (the fast mode; rows where it changes no scale are skipped); default both")
       ->delimiter(',');
+  app.add_option("--pyramid-min-sigma", pyramidMinSigma, "The fast mode's pyramidMinSigma [2, 64] (default 4)")
+      ->check(CLI::Range(2.0f, 64.0f));
   app.add_option("--meshes", meshes, "Mesh list: scene-10k, scene-60k, scene-250k, scene-1m, bunny, or file paths")->delimiter(',');
   app.add_option("--styles", styles, "Style list: cel, cartoon, minimal, exaggerated, descriptor")->delimiter(',');
   app.add_flag("--no-peer", noPeer, "Do not run the OpenCV peer");
@@ -444,6 +447,7 @@ int main(int argc, char** argv) {
                   c.params.focusRadius = 0.5f * static_cast<float>(res.h);
                 }
                 c.params.filter = filter;
+                c.params.pyramidMinSigma = pyramidMinSigma;
                 if (filter == FilterMode::Pyramid) {
                   // A row of the fast mode only where it changes a scale (else it is the exact row).
                   const std::vector<float> scales =

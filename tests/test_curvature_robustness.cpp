@@ -4,6 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
+#include <random>
+
 #include <cmath>
 #include <limits>
 #include <set>
@@ -229,6 +233,90 @@ TEST(CurvatureRobustness, ThreadCountDoesNotChangeResults) {
   ASSERT_TRUE(computeMultiScaleNormals(a, 3, 1));
   ASSERT_TRUE(computeMultiScaleNormals(b, 3, 2));
   EXPECT_EQ(a.normalLevels, b.normalLevels);
+}
+
+// The parallel welding (cells sorted, partners looked up per vertex, the rule applied in index
+// order) against the sequential rule written out naively: vertex i merges into the lowest
+// earlier vertex within tolerance that was not itself merged. Clusters of copies at 0.3 and
+// 0.9 tolerances (chains that must not merge transitively), and isolated points; large enough
+// that 2 and 3 threads really split the work.
+TEST(CurvatureRobustness, ParallelWeldingFollowsTheSequentialRule) {
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f), off(-1.0f, 1.0f);
+  const double tol = 1e-3;
+  std::vector<glm::vec3> pts;
+  for (int c = 0; c < 5000; ++c) {
+    glm::vec3 base(u(rng), u(rng), u(rng));
+    pts.push_back(base);
+    const int copies = int(rng() % 4);
+    for (int k = 0; k < copies; ++k) {
+      const float reach = float(tol) * (k % 2 ? 0.9f : 0.3f) / std::sqrt(3.0f);
+      pts.push_back(base + glm::vec3(off(rng), off(rng), off(rng)) * reach);
+    }
+  }
+  std::shuffle(pts.begin(), pts.end(), rng);
+  std::vector<uint8_t> eligible(pts.size(), 1);
+  for (size_t i = 0; i < pts.size(); i += 97) eligible[i] = 0;
+  std::vector<uint32_t> naive(pts.size());
+  for (size_t i = 0; i < pts.size(); ++i) {
+    naive[i] = uint32_t(i);
+    if (!eligible[i]) continue;
+    for (size_t j = 0; j < i; ++j) {
+      if (!eligible[j] || naive[j] != j) continue;
+      glm::dvec3 d = glm::dvec3(pts[j]) - glm::dvec3(pts[i]);
+      if (glm::dot(d, d) <= tol * tol) {
+        naive[i] = uint32_t(j);
+        break;
+      }
+    }
+  }
+  size_t merged = 0;
+  for (size_t i = 0; i < naive.size(); ++i) merged += naive[i] != i;
+  EXPECT_GT(merged, 3000u);  // the case is not trivial
+  for (unsigned t : {1u, 2u, 3u}) EXPECT_EQ(weldPositions(pts, tol, eligible, t), naive) << t << " threads";
+}
+
+// A triangle soup (every face with its own three vertices, 3 × 32k of them) welds back to the
+// torus: the same curvatures as the indexed torus, for every thread count (the sorts,
+// welding, normals and neighbour lists all run in parallel at this size).
+TEST(CurvatureRobustness, TriangleSoupWeldsToTheSameMeshForEveryThreadCount) {
+  ShapeOptions irregular;
+  irregular.jitter = 0.3;
+  irregular.randomDiagonals = true;
+  const Mesh indexed = torus(1.0, 0.4, 128, 64, irregular);
+  Mesh soup;
+  for (uint32_t i : indexed.indices) {
+    soup.indices.push_back(uint32_t(soup.positions.size()));
+    soup.positions.push_back(indexed.positions[i]);
+  }
+  Mesh ref = indexed;
+  CurvatureOptions one;
+  one.threads = 1;
+  ASSERT_TRUE(computeCurvatures(ref, one));
+  std::vector<Mesh> runs;
+  for (unsigned t : {1u, 2u, 3u}) {
+    Mesh m = soup;
+    CurvatureOptions o;
+    o.threads = t;
+    ASSERT_TRUE(computeCurvatures(m, o));
+    EXPECT_EQ(m.report.weldedVertices, soup.positions.size() - indexed.positions.size());
+    runs.push_back(std::move(m));
+  }
+  for (size_t r = 1; r < runs.size(); ++r) {
+    EXPECT_EQ(runs[r].weldedIndex, runs[0].weldedIndex);
+    EXPECT_EQ(runs[r].normals, runs[0].normals);
+    EXPECT_EQ(runs[r].k1, runs[0].k1);
+    EXPECT_EQ(runs[r].k2, runs[0].k2);
+    EXPECT_EQ(runs[r].d1, runs[0].d1);
+    EXPECT_EQ(runs[r].featureSize, runs[0].featureSize);
+    EXPECT_EQ(runs[r].autoAlpha, runs[0].autoAlpha);
+  }
+  // Same welded surface: each soup corner carries its indexed vertex's values.
+  for (size_t c = 0; c < indexed.indices.size(); ++c) {
+    ASSERT_EQ(runs[0].k1[c], ref.k1[indexed.indices[c]]) << c;
+    ASSERT_EQ(runs[0].k2[c], ref.k2[indexed.indices[c]]) << c;
+  }
+  EXPECT_EQ(runs[0].featureSize, ref.featureSize);
 }
 
 TEST(MultiScaleNormals, LevelsWidthsAndSmoothing) {

@@ -400,8 +400,10 @@ std::vector<glm::dvec3> estimateJetNormals(const WeldedMesh& w, unsigned threads
 
 Result<void> computeCurvatures(Mesh& mesh, const CurvatureOptions& options) {
   try {
-    AR_TRY(repairMesh(mesh, options.repair));
-    auto welded = buildWeldedMesh(mesh);
+    RepairOptions repair = options.repair;
+    if (repair.threads == 0) repair.threads = options.threads;
+    AR_TRY(repairMesh(mesh, repair));
+    auto welded = buildWeldedMesh(mesh, options.threads);
     if (!welded) return welded.error();
     const WeldedMesh& w = *welded;
     WeldedCurvatures wc = options.estimator == CurvatureEstimator::Quadric
@@ -425,7 +427,7 @@ Result<void> computeCurvatures(Mesh& mesh, const CurvatureOptions& options) {
     }
 
     // Feature size: median length over unique welded edges.
-    mesh.featureSize = float(medianWeldedEdgeLength(w));
+    mesh.featureSize = float(medianWeldedEdgeLength(w, options.threads));
 
     // Auto alpha: nearest-rank 90th percentile over the welded vertices faces use.
     std::vector<double> mags;

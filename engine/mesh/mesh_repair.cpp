@@ -1,11 +1,12 @@
 #include "engine/mesh/mesh_repair.hpp"
 
+#include "engine/mesh/parallel.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
 #include <new>
-#include <unordered_map>
 
 namespace ar {
 
@@ -32,7 +33,7 @@ std::string plural(uint32_t n, const char* one, const char* many) {
 
 // Counts vertices whose incident faces split into more than one edge-connected fan
 // (a "bow tie"): union-find over the faces around each vertex.
-uint32_t countNonManifoldVertices(const std::vector<uint32_t>& tris, size_t vertexCount) {
+uint32_t countNonManifoldVertices(const std::vector<uint32_t>& tris, size_t vertexCount, unsigned threads) {
   std::vector<uint32_t> offsets(vertexCount + 1, 0);
   for (uint32_t v : tris) ++offsets[v + 1];
   for (size_t i = 0; i < vertexCount; ++i) offsets[i + 1] += offsets[i];
@@ -40,36 +41,46 @@ uint32_t countNonManifoldVertices(const std::vector<uint32_t>& tris, size_t vert
   std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
   for (size_t c = 0; c < tris.size(); ++c) faces[fill[tris[c]]++] = uint32_t(c / 3);
 
-  uint32_t count = 0;
-  std::vector<uint32_t> parent;
-  std::vector<std::pair<uint32_t, uint32_t>> others;
-  for (size_t v = 0; v < vertexCount; ++v) {
-    uint32_t b = offsets[v], e = offsets[v + 1];
-    if (e - b < 2) continue;
-    parent.resize(e - b);
-    for (uint32_t i = 0; i < e - b; ++i) parent[i] = i;
-    auto find = [&](uint32_t x) {
-      while (parent[x] != x) x = parent[x] = parent[parent[x]];
-      return x;
-    };
-    // Two faces around v are in the same fan when they share an edge (v, x). Valences are
-    // small, so a sorted list of (x, face) pairs beats a hash map here.
-    others.clear();
-    for (uint32_t i = b; i < e; ++i) {
-      uint32_t f = faces[i];
-      for (int k = 0; k < 3; ++k) {
-        uint32_t x = tris[3 * f + k];
-        if (x != v) others.emplace_back(x, i - b);
+  // Each vertex on its own: a count per range, summed.
+  const unsigned tn = detail::resolveThreadCount(threads, vertexCount, 4096);
+  std::vector<uint32_t> counts(tn, 0);
+  detail::parallelFor(tn, tn, [&](size_t tb, size_t te) {
+    std::vector<uint32_t> parent;
+    std::vector<std::pair<uint32_t, uint32_t>> others;
+    for (size_t t = tb; t < te; ++t) {
+      uint32_t count = 0;
+      for (size_t v = vertexCount * t / tn; v < vertexCount * (t + 1) / tn; ++v) {
+        uint32_t b = offsets[v], e = offsets[v + 1];
+        if (e - b < 2) continue;
+        parent.resize(e - b);
+        for (uint32_t i = 0; i < e - b; ++i) parent[i] = i;
+        auto find = [&](uint32_t x) {
+          while (parent[x] != x) x = parent[x] = parent[parent[x]];
+          return x;
+        };
+        // Two faces around v are in the same fan when they share an edge (v, x). Valences are
+        // small, so a sorted list of (x, face) pairs beats a hash map here.
+        others.clear();
+        for (uint32_t i = b; i < e; ++i) {
+          uint32_t f = faces[i];
+          for (int k = 0; k < 3; ++k) {
+            uint32_t x = tris[3 * f + k];
+            if (x != v) others.emplace_back(x, i - b);
+          }
+        }
+        std::sort(others.begin(), others.end());
+        for (size_t i = 1; i < others.size(); ++i)
+          if (others[i].first == others[i - 1].first) parent[find(others[i].second)] = find(others[i - 1].second);
+        uint32_t roots = 0;
+        for (uint32_t i = 0; i < e - b; ++i) roots += find(i) == i;
+        count += roots > 1;
       }
+      counts[t] = count;
     }
-    std::sort(others.begin(), others.end());
-    for (size_t i = 1; i < others.size(); ++i)
-      if (others[i].first == others[i - 1].first) parent[find(others[i].second)] = find(others[i - 1].second);
-    uint32_t roots = 0;
-    for (uint32_t i = 0; i < e - b; ++i) roots += find(i) == i;
-    count += roots > 1;
-  }
-  return count;
+  });
+  uint32_t total = 0;
+  for (uint32_t c : counts) total += c;
+  return total;
 }
 
 } // namespace
@@ -80,7 +91,7 @@ void addWarning(MeshReport& report, const std::string& line) {
 }
 
 std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, double tolerance,
-                                    const std::vector<uint8_t>& eligible) {
+                                    const std::vector<uint8_t>& eligible, unsigned threads) {
   const size_t n = positions.size();
   std::vector<uint32_t> rep(n);
   for (size_t i = 0; i < n; ++i) rep[i] = uint32_t(i);
@@ -111,73 +122,139 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
     return (uint64_t(uint32_t(c.x + 1) & 0x1FFFFF) << 42) |
            (uint64_t(uint32_t(c.y + 1) & 0x1FFFFF) << 21) | uint64_t(uint32_t(c.z + 1) & 0x1FFFFF);
   };
-  std::unordered_map<uint64_t, uint32_t> head;  // cell -> first representative in it
-  std::vector<uint32_t> next(n, UINT32_MAX);    // chain of representatives per cell
-  head.reserve(n);
-  for (size_t i = 0; i < n; ++i) {
-    if (!ok(i)) continue;
-    glm::dvec3 q = scaled(positions[i]);
-    glm::ivec3 c = cellOf(q);
-    glm::ivec3 from, to;
-    for (int a = 0; a < 3; ++a) {
-      double frac = q[a] - double(c[a]);
-      from[a] = frac < edge ? -1 : 0;
-      to[a] = frac > 1.0 - edge ? 1 : 0;
-    }
-    uint32_t best = UINT32_MAX;
-    for (int dz = from.z; dz <= to.z; ++dz)
-      for (int dy = from.y; dy <= to.y; ++dy)
-        for (int dx = from.x; dx <= to.x; ++dx) {
-          auto it = head.find(key(c + glm::ivec3(dx, dy, dz)));
-          if (it == head.end()) continue;
-          for (uint32_t r = it->second; r != UINT32_MAX; r = next[r]) {
-            glm::dvec3 d = glm::dvec3(positions[r]) - glm::dvec3(positions[i]);
-            if (glm::dot(d, d) <= tol2 && r < best) best = r;
-          }
-        }
-    if (best != UINT32_MAX) {
-      rep[i] = best;
-    } else {
-      auto [it, inserted] = head.emplace(key(c), uint32_t(i));
-      if (!inserted) {
-        next[i] = it->second;
-        it->second = uint32_t(i);
-      }
-    }
+  // The sequential rule (vertex i merges into the lowest-index earlier vertex within
+  // tolerance that was not itself merged) in two steps: first, in parallel, every eligible
+  // vertex's earlier neighbours within tolerance, whatever they became, looked up in the
+  // (cell, index)-sorted list of eligible vertices; then, in index order, the rule applied to
+  // those lists alone. Only vertices with a partner (split copies) take part in the second.
+  const unsigned tn = detail::resolveThreadCount(threads, n, 4096);
+  std::vector<uint64_t> keyOf(n, UINT64_MAX);
+  detail::parallelFor(n, tn, [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i)
+      if (ok(i)) keyOf[i] = key(cellOf(scaled(positions[i])));
+  });
+  std::vector<std::pair<uint64_t, uint32_t>> cells;
+  cells.reserve(n);
+  for (size_t i = 0; i < n; ++i)
+    if (keyOf[i] != UINT64_MAX) cells.emplace_back(keyOf[i], uint32_t(i));
+  detail::parallelSort(cells.begin(), cells.end(), tn);  // (key, index): no ties
+  // Each occupied cell's run in `cells`, found through an open-addressing table (built once,
+  // read by every thread): a lookup costs a probe or two instead of a binary search.
+  struct Run {
+    uint64_t key = UINT64_MAX;
+    uint32_t begin = 0, end = 0;
+  };
+  size_t slots = 16;
+  while (slots < 2 * cells.size()) slots *= 2;
+  std::vector<Run> table(slots);
+  auto slotOf = [&](uint64_t k) { return size_t((k * 0x9E3779B97F4A7C15ull) >> 17) & (slots - 1); };
+  for (size_t b = 0; b < cells.size();) {
+    size_t e = b;
+    while (e < cells.size() && cells[e].first == cells[b].first) ++e;
+    size_t h = slotOf(cells[b].first);
+    while (table[h].key != UINT64_MAX) h = (h + 1) & (slots - 1);
+    table[h] = {cells[b].first, uint32_t(b), uint32_t(e)};
+    b = e;
   }
+  auto runOf = [&](uint64_t k) -> const Run* {
+    for (size_t h = slotOf(k);; h = (h + 1) & (slots - 1)) {
+      if (table[h].key == k) return &table[h];
+      if (table[h].key == UINT64_MAX) return nullptr;
+    }
+  };
+  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> partners(tn);  // (i, j < i) per range
+  detail::parallelFor(tn, tn, [&](size_t tb, size_t te) {
+    for (size_t t = tb; t < te; ++t)
+      for (size_t i = n * t / tn; i < n * (t + 1) / tn; ++i) {
+        if (keyOf[i] == UINT64_MAX) continue;
+        glm::dvec3 q = scaled(positions[i]);
+        glm::ivec3 c = cellOf(q);
+        glm::ivec3 from, to;
+        for (int a = 0; a < 3; ++a) {
+          double frac = q[a] - double(c[a]);
+          from[a] = frac < edge ? -1 : 0;
+          to[a] = frac > 1.0 - edge ? 1 : 0;
+        }
+        for (int dz = from.z; dz <= to.z; ++dz)
+          for (int dy = from.y; dy <= to.y; ++dy)
+            for (int dx = from.x; dx <= to.x; ++dx) {
+              const Run* run = runOf(key(c + glm::ivec3(dx, dy, dz)));
+              if (!run) continue;
+              for (uint32_t r = run->begin; r < run->end && cells[r].second < i; ++r) {
+                const uint32_t j = cells[r].second;
+                glm::dvec3 d = glm::dvec3(positions[j]) - glm::dvec3(positions[i]);
+                if (glm::dot(d, d) <= tol2) partners[t].emplace_back(uint32_t(i), j);
+              }
+            }
+      }
+  });
+  for (const auto& part : partners)  // ranges in index order, each in index order
+    for (size_t k = 0; k < part.size();) {
+      const uint32_t i = part[k].first;
+      uint32_t best = UINT32_MAX;
+      for (; k < part.size() && part[k].first == i; ++k) {
+        const uint32_t j = part[k].second;
+        if (rep[j] == j && j < best) best = j;
+      }
+      if (best != UINT32_MAX) rep[i] = best;
+    }
   return rep;
 }
 
 std::vector<glm::dvec3> angleWeightedNormals(const std::vector<glm::dvec3>& positions,
                                              const std::vector<uint32_t>& triangles,
-                                             std::vector<uint8_t>* valid) {
-  std::vector<glm::dvec3> sum(positions.size(), glm::dvec3(0.0));
+                                             std::vector<uint8_t>* valid, unsigned threads) {
+  const size_t nv = positions.size(), nf = triangles.size() / 3;
+  const unsigned tn = detail::resolveThreadCount(threads, std::max(nv, nf), 4096);
   // The corner angle from the edge vectors: atan2(|a × b|, a · b) stays accurate near 0 and π.
   auto angle = [](const glm::dvec3& a, const glm::dvec3& b) {
     return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
   };
-  for (size_t f = 0; f + 2 < triangles.size(); f += 3) {
-    uint32_t a = triangles[f], b = triangles[f + 1], c = triangles[f + 2];
-    glm::dvec3 ab = positions[b] - positions[a], ac = positions[c] - positions[a],
-               bc = positions[c] - positions[b];
-    glm::dvec3 fn = glm::cross(ab, ac);
-    double len = glm::length(fn);
-    if (!(len > 0.0) || !std::isfinite(len)) continue;
-    fn /= len;
-    sum[a] += angle(ab, ac) * fn;
-    sum[b] += angle(bc, -ab) * fn;
-    sum[c] += angle(-ac, -bc) * fn;
-  }
-  if (valid) valid->assign(positions.size(), 1);
-  for (size_t v = 0; v < sum.size(); ++v) {
-    double len = glm::length(sum[v]);
-    if (len > 0.0 && std::isfinite(len)) {
-      sum[v] /= len;
-    } else {
-      sum[v] = glm::dvec3(0, 0, 1);
-      if (valid) (*valid)[v] = 0;
+  // Unit face normals (zero for a face without one: it contributes nothing), in parallel.
+  std::vector<glm::dvec3> faceNormal(nf, glm::dvec3(0.0));
+  detail::parallelFor(nf, tn, [&](size_t b, size_t e) {
+    for (size_t f = b; f < e; ++f) {
+      const uint32_t* t = &triangles[3 * f];
+      glm::dvec3 fn = glm::cross(positions[t[1]] - positions[t[0]], positions[t[2]] - positions[t[0]]);
+      double len = glm::length(fn);
+      if (len > 0.0 && std::isfinite(len)) faceNormal[f] = fn / len;
     }
+  });
+  // Each vertex gathers its corners in ascending face order: the order (and so the sums, to
+  // the bit) of a face-order scatter, independent of the thread count.
+  std::vector<uint32_t> offsets(nv + 1, 0);
+  for (size_t c = 0; c < 3 * nf; ++c) ++offsets[triangles[c] + 1];
+  for (size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
+  std::vector<uint32_t> corners(3 * nf);
+  {
+    std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
+    for (size_t c = 0; c < 3 * nf; ++c) corners[fill[triangles[c]]++] = uint32_t(c);
   }
+  std::vector<glm::dvec3> sum(nv, glm::dvec3(0.0));
+  if (valid) valid->assign(nv, 1);
+  detail::parallelFor(nv, tn, [&](size_t b, size_t e) {
+    for (size_t v = b; v < e; ++v) {
+      glm::dvec3 s(0.0);
+      for (uint32_t k = offsets[v]; k < offsets[v + 1]; ++k) {
+        const uint32_t c = corners[k], f = c / 3;
+        const glm::dvec3& fn = faceNormal[f];
+        if (fn == glm::dvec3(0.0)) continue;
+        const uint32_t a = triangles[3 * f], bb = triangles[3 * f + 1], cc = triangles[3 * f + 2];
+        const glm::dvec3 ab = positions[bb] - positions[a], ac = positions[cc] - positions[a],
+                         bc = positions[cc] - positions[bb];
+        const int corner = int(c % 3);
+        const double w = corner == 0 ? angle(ab, ac) : corner == 1 ? angle(bc, -ab) : angle(-ac, -bc);
+        s += w * fn;
+      }
+      double len = glm::length(s);
+      if (len > 0.0 && std::isfinite(len)) {
+        sum[v] = s / len;
+      } else {
+        sum[v] = glm::dvec3(0, 0, 1);
+        if (valid) (*valid)[v] = 0;
+      }
+    }
+  });
   return sum;
 }
 
@@ -237,7 +314,7 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
     }
 
     // Weld every finite vertex (used or not, so that a second pass welds the same way).
-    mesh.weldedIndex = weldPositions(mesh.positions, options.weldTolerance * diag, finiteVertex);
+    mesh.weldedIndex = weldPositions(mesh.positions, options.weldTolerance * diag, finiteVertex, options.threads);
     uint32_t welded = 0;
     for (size_t v = 0; v < n; ++v) welded += mesh.weldedIndex[v] != v;
     rep.weldedVertices = welded;
@@ -267,9 +344,12 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
       keyed.push_back({key, uint32_t(f / 3)});
     }
     std::vector<Keyed> order = keyed;
-    std::stable_sort(order.begin(), order.end(), [](const Keyed& x, const Keyed& y) {
-      return std::lexicographical_compare(x.key.v, x.key.v + 3, y.key.v, y.key.v + 3);
-    });
+    detail::parallelSort(
+        order.begin(), order.end(), detail::resolveThreadCount(options.threads, order.size(), 4096),
+        [](const Keyed& x, const Keyed& y) {
+          return std::lexicographical_compare(x.key.v, x.key.v + 3, y.key.v, y.key.v + 3);
+        },
+        /*stable=*/true);
     std::vector<uint8_t> drop(kept.size() / 3, 0);
     for (size_t i = 1; i < order.size(); ++i)
       if (order[i].key == order[i - 1].key) {
@@ -302,7 +382,7 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
     edges.reserve(wtris.size());
     for (size_t f = 0; f < wtris.size(); f += 3)
       for (int k = 0; k < 3; ++k) edges.push_back(edgeKey(wtris[f + k], wtris[f + (k + 1) % 3]));
-    std::sort(edges.begin(), edges.end());
+    detail::parallelSort(edges.begin(), edges.end(), detail::resolveThreadCount(options.threads, edges.size(), 4096));
     uint32_t boundary = 0, nonManifold = 0;
     for (size_t i = 0; i < edges.size();) {
       size_t j = i;
@@ -313,7 +393,7 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
     }
     rep.boundaryEdges = boundary;
     rep.nonManifoldEdges = nonManifold;
-    rep.nonManifoldVertices = uint32_t(countNonManifoldVertices(wtris, n));
+    rep.nonManifoldVertices = uint32_t(countNonManifoldVertices(wtris, n, options.threads));
     if (boundary)
       addWarning(rep, plural(boundary, "boundary edge", "boundary edges") +
                           " (open mesh): one-sided curvature estimates there");
@@ -337,7 +417,7 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
     std::vector<glm::dvec3> wpos(n);
     for (size_t v = 0; v < n; ++v) wpos[v] = glm::dvec3(mesh.positions[v]);
     std::vector<uint8_t> valid;
-    std::vector<glm::dvec3> computed = angleWeightedNormals(wpos, wtris, &valid);
+    std::vector<glm::dvec3> computed = angleWeightedNormals(wpos, wtris, &valid, options.threads);
     if (mesh.normals.size() != n) {
       if (!mesh.normals.empty())
         addWarning(rep, "normal count does not match the vertex count: normals recomputed");
@@ -368,7 +448,7 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
   }
 }
 
-Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh) {
+Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh, unsigned threads) {
   try {
     const size_t n = mesh.positions.size();
     if (mesh.weldedIndex.size() != n || mesh.normals.size() != n)
@@ -407,42 +487,54 @@ Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh) {
     w.corners.resize(w.triangles.size());
     std::vector<uint32_t> fill(w.cornerOffsets.begin(), w.cornerOffsets.end() - 1);
     for (size_t c = 0; c < w.triangles.size(); ++c) w.corners[fill[w.triangles[c]]++] = uint32_t(c);
-    // Vertex adjacency from the corners.
+    // Vertex adjacency from the corners: each range of vertices lists its neighbours on its
+    // own, then the lists are laid end to end.
+    const unsigned tn = detail::resolveThreadCount(threads, m, 4096);
+    std::vector<std::vector<uint32_t>> lists(tn);
     w.neighbourOffsets.assign(m + 1, 0);
-    std::vector<uint32_t> nb;
-    for (size_t i = 0; i < m; ++i) {
-      nb.clear();
-      for (uint32_t k = w.cornerOffsets[i]; k < w.cornerOffsets[i + 1]; ++k) {
-        uint32_t c = w.corners[k], f = c / 3 * 3, j = c % 3;
-        nb.push_back(w.triangles[f + (j + 1) % 3]);
-        nb.push_back(w.triangles[f + (j + 2) % 3]);
-      }
-      std::sort(nb.begin(), nb.end());
-      nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
-      w.neighbours.insert(w.neighbours.end(), nb.begin(), nb.end());
-      w.neighbourOffsets[i + 1] = uint32_t(w.neighbours.size());
-    }
+    detail::parallelFor(tn, tn, [&](size_t tb, size_t te) {
+      std::vector<uint32_t> nb;
+      for (size_t t = tb; t < te; ++t)
+        for (size_t i = m * t / tn; i < m * (t + 1) / tn; ++i) {
+          nb.clear();
+          for (uint32_t k = w.cornerOffsets[i]; k < w.cornerOffsets[i + 1]; ++k) {
+            uint32_t c = w.corners[k], f = c / 3 * 3, j = c % 3;
+            nb.push_back(w.triangles[f + (j + 1) % 3]);
+            nb.push_back(w.triangles[f + (j + 2) % 3]);
+          }
+          std::sort(nb.begin(), nb.end());
+          nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+          lists[t].insert(lists[t].end(), nb.begin(), nb.end());
+          w.neighbourOffsets[i + 1] = uint32_t(nb.size());
+        }
+    });
+    for (size_t i = 0; i < m; ++i) w.neighbourOffsets[i + 1] += w.neighbourOffsets[i];
+    w.neighbours.resize(w.neighbourOffsets[m]);
+    detail::parallelFor(tn, tn, [&](size_t tb, size_t te) {
+      for (size_t t = tb; t < te; ++t)
+        std::copy(lists[t].begin(), lists[t].end(), w.neighbours.begin() + w.neighbourOffsets[m * t / tn]);
+    });
     return w;
   } catch (const std::bad_alloc&) {
     return makeError(ErrorCode::OutOfMemory, "out of memory while building the welded mesh");
   }
 }
 
-double medianWeldedEdgeLength(const WeldedMesh& w) {
-  std::vector<uint64_t> edges;
-  edges.reserve(w.triangles.size());
-  for (size_t f = 0; f < w.triangles.size(); f += 3)
-    for (int k = 0; k < 3; ++k) {
-      uint32_t a = w.triangles[f + k], b = w.triangles[f + (k + 1) % 3];
-      if (a > b) std::swap(a, b);
-      edges.push_back((uint64_t(a) << 32) | b);
-    }
-  std::sort(edges.begin(), edges.end());
-  edges.erase(std::unique(edges.begin(), edges.end()), edges.end());
-  if (edges.empty()) return 0.0;
-  std::vector<double> lengths(edges.size());
-  for (size_t i = 0; i < edges.size(); ++i)
-    lengths[i] = glm::length(w.positions[edges[i] >> 32] - w.positions[edges[i] & 0xFFFFFFFFu]);
+double medianWeldedEdgeLength(const WeldedMesh& w, unsigned threads) {
+  // The unique edges are the neighbour pairs (i, j > i): their lengths, per range of vertices,
+  // then the lower median by selection (the same element a sort would give).
+  const size_t m = w.vertexCount();
+  const unsigned tn = detail::resolveThreadCount(threads, m, 4096);
+  std::vector<std::vector<double>> parts(tn);
+  detail::parallelFor(tn, tn, [&](size_t tb, size_t te) {
+    for (size_t t = tb; t < te; ++t)
+      for (size_t i = m * t / tn; i < m * (t + 1) / tn; ++i)
+        for (uint32_t k = w.neighbourOffsets[i]; k < w.neighbourOffsets[i + 1]; ++k)
+          if (w.neighbours[k] > i) parts[t].push_back(glm::length(w.positions[i] - w.positions[w.neighbours[k]]));
+  });
+  std::vector<double> lengths;
+  for (const auto& p : parts) lengths.insert(lengths.end(), p.begin(), p.end());
+  if (lengths.empty()) return 0.0;
   const size_t mid = (lengths.size() - 1) / 2;
   std::nth_element(lengths.begin(), lengths.begin() + mid, lengths.end());
   return lengths[mid];

@@ -41,6 +41,9 @@ struct RepairOptions {
   /// weldTolerance × diagonal become one welded vertex. 1e-6 merges split copies written
   /// with float precision and never merges distinct samples of a real scan.
   double weldTolerance = 1e-6;
+  /// Worker threads for the welding, sorting and normals; 0 = the hardware concurrency.
+  /// Results do not depend on it (bit for bit).
+  unsigned threads = 0;
 };
 
 /// Cleans `mesh` in place as listed in the file comment, fills `weldedIndex`, `normals`
@@ -49,12 +52,13 @@ struct RepairOptions {
 /// @return InvalidMesh when the mesh is unusable, with a message that says why.
 Result<void> repairMesh(Mesh& mesh, const RepairOptions& options = {});
 
-/// Welds positions closer than `tolerance` (absolute) with a uniform hash grid (expected
-/// linear time). Only vertices with `eligible[v] != 0` take part (all when `eligible` is
+/// Welds positions closer than `tolerance` (absolute), looking partners up in a uniform grid
+/// of cells four tolerances wide (the vertices sorted by cell: O(n log n), in parallel). Only vertices with `eligible[v] != 0` take part (all when `eligible` is
 /// empty); the others map to themselves. Each vertex maps to the lowest-index eligible
 /// vertex within tolerance of it that was not itself merged into another.
+/// The result does not depend on `threads` (0 = the hardware concurrency).
 std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, double tolerance,
-                                    const std::vector<uint8_t>& eligible = {});
+                                    const std::vector<uint8_t>& eligible = {}, unsigned threads = 0);
 
 /// Angle-weighted vertex normals (Thürmer and Wüthrich 1998: the unit face normals weighted
 /// by the face's corner angle at the vertex) of a triangle list, accumulated in double in
@@ -64,7 +68,7 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
 /// gets (0, 0, 1) and `valid[v] = 0`.
 std::vector<glm::dvec3> angleWeightedNormals(const std::vector<glm::dvec3>& positions,
                                              const std::vector<uint32_t>& triangles,
-                                             std::vector<uint8_t>* valid = nullptr);
+                                             std::vector<uint8_t>* valid = nullptr, unsigned threads = 0);
 
 /// The position-welded topology of a repaired mesh: what the estimators work on.
 struct WeldedMesh {
@@ -86,11 +90,11 @@ struct WeldedMesh {
 /// Builds the welded topology of a mesh that repairMesh() accepted. The welded normal is
 /// the normalized sum of the normals of the split vertices it stands for (so a seam whose
 /// copies carry the same normal keeps it; a hard edge gets the average of both sides).
-Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh);
+Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh, unsigned threads = 0);
 
 /// Median length of the welded mesh's unique edges (the lower median; 0 without edges): the
 /// feature size of SPEC.md section 10, shared by the CPU stage and the GPU curvature pass.
-double medianWeldedEdgeLength(const WeldedMesh& welded);
+double medianWeldedEdgeLength(const WeldedMesh& welded, unsigned threads = 0);
 
 /// Appends `line` to `report.warnings` unless the same line is already there.
 void addWarning(MeshReport& report, const std::string& line);
