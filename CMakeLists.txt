@@ -28,6 +28,16 @@ if(AR_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
+# Sanitizer build only: the executables that create a Vulkan instance (tests, tools, viewer)
+# get tests/sanitize/keep_libraries_loaded.c, a dlclose() that keeps libraries mapped, exported
+# so that the Vulkan loader's calls bind to it: leaks inside the driver and layers are then
+# reported with their library's name and matched by cmake/lsan.supp.
+function(ar_keep_libraries_loaded target)
+  if(AR_SANITIZE)
+    target_sources(${target} PRIVATE ${AR_SOURCE_DIR}/tests/sanitize/keep_libraries_loaded.c)
+    target_link_options(${target} PRIVATE -Wl,--export-dynamic-symbol=dlclose)
+  endif()
+endfunction()
 
 # Every dependency comes from a Debian 12 package (scripts/install-deps.sh).
 find_package(VulkanHeaders REQUIRED CONFIG)

@@ -172,6 +172,18 @@ void messageTrampoline(ar::MessageSeverity s, const char* text, void* ud) {
 template <typename S>
 bool sizeOk(const S* s) { return s->structSize >= sizeof(S); }
 
+// The integer a host stored in an enum field. A C host may store any int there, and loading
+// one outside the enumerators' range as the C++ enum type is undefined (UBSan's "load of
+// value 7, which is not a valid value for type 'ArFilterMode'"), so its bytes are read as an
+// int before any check.
+template <typename E>
+int32_t rawEnum(const E& field) {
+  static_assert(sizeof(E) == sizeof(int32_t));
+  int32_t v;
+  std::memcpy(&v, &field, sizeof v);
+  return v;
+}
+
 ar::Style styleOfBit(uint32_t bit) { return static_cast<ar::Style>(bit); }
 
 // The size of ArDescriptorParams in 1.0, before `filter` and `pyramidMinSigma`: such a
@@ -181,8 +193,9 @@ constexpr size_t kDescriptorParamsV10 = offsetof(ArDescriptorParams, filter);
 ar::Result<ar::DescriptorParams> toDescriptor(const ArDescriptorParams& p, const ar::Mesh* mesh) {
   if (p.structSize < kDescriptorParamsV10)
     return ar::makeError(ar::ErrorCode::InvalidArgument, "ArDescriptorParams::structSize is too small");
-  if (p.lod < AR_LOD_OFF || p.lod > AR_LOD_FOCUS)
-    return ar::makeError(ar::ErrorCode::InvalidArgument, "ArDescriptorParams::lod = " + std::to_string(p.lod) + " is not an ArLodMode");
+  const int32_t lod = rawEnum(p.lod);
+  if (lod < AR_LOD_OFF || lod > AR_LOD_FOCUS)
+    return ar::makeError(ar::ErrorCode::InvalidArgument, "ArDescriptorParams::lod = " + std::to_string(lod) + " is not an ArLodMode");
   ar::DescriptorParams d;
   d.sigma = p.sigma;
   if (p.alpha == 0.0f) {
@@ -200,7 +213,7 @@ ar::Result<ar::DescriptorParams> toDescriptor(const ArDescriptorParams& p, const
   d.alphaL = p.alphaL;
   d.beta = p.beta;
   d.epsilon = p.epsilon;
-  d.lod = static_cast<ar::LodMode>(p.lod);
+  d.lod = static_cast<ar::LodMode>(lod);
   d.scales = p.scales;
   d.sigmaMin = p.sigmaMin;
   d.sigmaMax = p.sigmaMax;
@@ -212,10 +225,11 @@ ar::Result<ar::DescriptorParams> toDescriptor(const ArDescriptorParams& p, const
   d.focusY = p.focusY;
   d.focusRadius = p.focusRadius;
   if (p.structSize >= sizeof(ArDescriptorParams)) {
-    if (p.filter != AR_FILTER_EXACT && p.filter != AR_FILTER_PYRAMID)
+    const int32_t filter = rawEnum(p.filter);
+    if (filter != AR_FILTER_EXACT && filter != AR_FILTER_PYRAMID)
       return ar::makeError(ar::ErrorCode::InvalidArgument,
-                           "ArDescriptorParams::filter = " + std::to_string(p.filter) + " is not an ArFilterMode");
-    d.filter = static_cast<ar::FilterMode>(p.filter);
+                           "ArDescriptorParams::filter = " + std::to_string(filter) + " is not an ArFilterMode");
+    d.filter = static_cast<ar::FilterMode>(filter);
     d.pyramidMinSigma = p.pyramidMinSigma;
   }
   AR_TRY(ar::validate(d));
@@ -577,7 +591,8 @@ ArResult arCreateView(ArContext c, const ArViewCreateInfo* info, ArView* out) {
     *out = nullptr;
     if (!info) return fail(c, AR_ERROR_INVALID_ARGUMENT, "arCreateView: info is NULL");
     if (!sizeOk(info)) return fail(c, AR_ERROR_STRUCT_SIZE, "ArViewCreateInfo::structSize is too small");
-    if (info->gbufferSource != AR_GBUFFER_MESH && info->gbufferSource != AR_GBUFFER_HOST)
+    const int32_t source = rawEnum(info->gbufferSource);
+    if (source != AR_GBUFFER_MESH && source != AR_GBUFFER_HOST)
       return fail(c, AR_ERROR_INVALID_ARGUMENT, "ArViewCreateInfo::gbufferSource is not an ArGBufferSource");
     if (info->mesh && (!isLive(info->mesh) || info->mesh->context != c))
       return fail(c, AR_ERROR_INVALID_HANDLE, "ArViewCreateInfo::mesh is destroyed or belongs to another context");
@@ -586,7 +601,7 @@ ArResult arCreateView(ArContext c, const ArViewCreateInfo* info, ArView* out) {
     ar::PluginViewConfig cfg;
     cfg.width = info->width;
     cfg.height = info->height;
-    cfg.hostGBuffer = info->gbufferSource == AR_GBUFFER_HOST;
+    cfg.hostGBuffer = source == AR_GBUFFER_HOST;
     if (info->mesh) cfg.mesh = info->mesh->mesh;
     for (uint32_t b = 0; b < 5; ++b)
       if (info->styles >> b & 1u) cfg.styles.push_back(styleOfBit(b));
@@ -698,7 +713,7 @@ ArResult arRecordView(ArView v, VkCommandBuffer cmd, const ArRecordInfo* info) {
     }
     std::vector<std::pair<ar::ViewOutput, ar::HostImage>> outs;
     for (uint32_t i = 0; i < info->outputCount; ++i) {
-      const uint32_t o = static_cast<uint32_t>(info->outputs[i].output);
+      const uint32_t o = static_cast<uint32_t>(rawEnum(info->outputs[i].output));
       if (o >= static_cast<uint32_t>(AR_OUTPUT_COUNT))
         return fail(v->context, AR_ERROR_INVALID_ARGUMENT, "arRecordView: outputs[" + std::to_string(i) + "] is not an ArOutput");
       outs.emplace_back(static_cast<ar::ViewOutput>(o), toHost(info->outputs[i].image));

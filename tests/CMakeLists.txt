@@ -47,20 +47,8 @@ foreach(tool ar-curvature ar-dump)
   endif()
 endforeach()
 # Each test runs in its own process: a crash or a validation message fails only that test.
-# Sanitizer build: every test process (and the tools it runs) gets ASan's runtime and
-# tests/sanitize/keep_libraries_loaded.c preloaded, so that leaks inside the Vulkan driver and
-# layers are reported with their library's name (see that file and cmake/lsan.supp).
-if(AR_SANITIZE)
-  add_library(ar_keep_libraries_loaded SHARED ${CMAKE_CURRENT_SOURCE_DIR}/sanitize/keep_libraries_loaded.c)
-  set_target_properties(ar_keep_libraries_loaded PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
-  add_dependencies(ar_tests ar_keep_libraries_loaded)
-  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so OUTPUT_VARIABLE AR_LIBASAN
-                  OUTPUT_STRIP_TRAILING_WHITESPACE)
-  set(AR_TEST_PRELOAD "LD_PRELOAD=${AR_LIBASAN}:${CMAKE_CURRENT_BINARY_DIR}/libar_keep_libraries_loaded.so")
-  gtest_discover_tests(ar_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT "${AR_TEST_PRELOAD}")
-else()
-  gtest_discover_tests(ar_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
-endif()
+ar_keep_libraries_loaded(ar_tests)
+gtest_discover_tests(ar_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 
 # The C ABI from C, the shared library's exports and the installed package with the sample hosts.
 add_subdirectory(package)

@@ -4,6 +4,7 @@ foreach(tool curvature dump)
     add_executable(ar-${tool} ${src})
     target_link_libraries(ar-${tool} PRIVATE apparent_relief CLI11::CLI11)
     target_compile_options(ar-${tool} PRIVATE ${AR_WARNINGS})
+    ar_keep_libraries_loaded(ar-${tool})
   endif()
 endforeach()
 

@@ -1,6 +1,6 @@
-/* Preloaded into every test process of the sanitizer build (AR_SANITIZE, tests/CMakeLists.txt),
- * never part of the module: a dlclose() that leaves the library mapped. The Vulkan loader
- * unloads its driver (lavapipe, with LLVM) and layers (validation) when the instance is
+/* Linked into the executables of the sanitizer build (AR_SANITIZE: ar_keep_libraries_loaded()
+ * in the top CMakeLists.txt), never into the module: a dlclose() that leaves the library
+ * mapped, exported so that the Vulkan loader's calls bind to it. The loader unloads its driver (lavapipe, with LLVM) and layers (validation) when the instance is
  * destroyed, so by the time LeakSanitizer reports at exit, their frames read
  * "<unknown module>" and no suppression in cmake/lsan.supp can name them: every leak of a
  * driver or layer would fail a test, and a leak of ours could hide among them. Kept mapped,

@@ -36,3 +36,4 @@ target_include_directories(ar-view PRIVATE ${AR_VIEWER_SHADER_DIR} ${CMAKE_CURRE
 target_link_libraries(ar-view PRIVATE ar_viewer_core ar_viewer_anim CLI11::CLI11
                       PkgConfig::AR_IMGUI PkgConfig::AR_GLFW Vulkan::Vulkan)
 target_compile_options(ar-view PRIVATE ${AR_WARNINGS})
+ar_keep_libraries_loaded(ar-view)
