@@ -59,3 +59,15 @@ if(AR_BUILD_TESTS AND AR_BUILD_TOOLS)
   set_tests_properties(ArBench.FrameDumperStages PROPERTIES TIMEOUT 300 FAIL_REGULAR_EXPRESSION "error:|failed"
     PASS_REGULAR_EXPRESSION "\\| 64×48 \\| 3 \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9.]+ \\|")
 endif()
+
+# ar-bench --filters: the fast mode's rows are labelled, skipped where it changes no scale
+# (σ = 2), counted in the descriptor column (non-zero), and within its budget of the exact
+# OpenCV peer (max |ΔS| printed as e-03 or smaller).
+if(AR_BUILD_TESTS)
+  add_test(NAME ArBench.PyramidRowsAreLabelledCountedAndWithinBudget
+           COMMAND ar-bench --resolutions 96x64 --sigmas 2,8 --lod off --filters exact,pyramid --no-curvature
+                   --repeats 1 --warmup 0 --markdown /dev/stdout)
+  set_tests_properties(ArBench.PyramidRowsAreLabelledCountedAndWithinBudget PROPERTIES TIMEOUT 300
+    FAIL_REGULAR_EXPRESSION "error:|failed|σ = 2, pyramid"
+    PASS_REGULAR_EXPRESSION "σ = 8, pyramid \\| cel \\| [^|]+\\| [^|]+\\| ([1-9][0-9.]*|0\\.[0-9]*[1-9][0-9]*) \\[[^|]+\\| [^|]+\\| [^|]+\\| [^|]+\\| [^|]+\\| [0-9.]+e-0[3-9] \\|")
+endif()

@@ -29,25 +29,11 @@ vec4 arCatmullRom(float t) {
   return 0.5 * vec4(-t + 2.0 * t2 - t3, 2.0 - 5.0 * t2 + 3.0 * t3, t + 4.0 * t2 - 3.0 * t3, t3 - t2);
 }
 
-void main() {
-  const ivec2 p = ivec2(gl_GlobalInvocationID.xy);
-  if (any(greaterThanEqual(p, imageSize(uS)))) return;
-  const ivec2 coarse = imageSize(uFields);
-  const ivec2 cell = p >> AR_LEVEL;
-  const vec2 t = vec2(p - (cell << AR_LEVEL)) / float(1 << AR_LEVEL);
-  const ivec2 base = cell + pc.pad;
-  const vec4 wx = arCatmullRom(t.x), wy = arCatmullRom(t.y);
-  vec4 fields = vec4(0.0), grad = vec4(0.0);
-  for (int j = 0; j < 4; ++j) {
-    vec4 rowF = vec4(0.0), rowG = vec4(0.0);
-    for (int i = 0; i < 4; ++i) {
-      const ivec2 q = clamp(base + ivec2(i - 1, j - 1), ivec2(0), coarse - 1);
-      rowF += wx[i] * imageLoad(uFields, q);
-      rowG += wx[i] * imageLoad(uGradients, q);
-    }
-    fields += wy[j] * rowF;
-    grad += wy[j] * rowG;
-  }
+// One invocation per 2×2 block of fine pixels: the block lies in one coarse cell (cells are
+// 2^l ≥ 2 pixels wide), so its four pixels share the 4×4 coarse neighbourhood, loaded once
+// (8 texel loads per pixel instead of 32). Rows are taken one at a time: the two x phases'
+// row sums, then each pixel's accumulation with its y weight.
+void arFinish(ivec2 p, vec4 fields, vec4 grad) {
   const float m = imageLoad(uCurvature, p).w;
   const vec2 k = arCovered(m) && fields.z > 1e-6 ? fields.xy / fields.z : vec2(0.0);
   const float lambda = arDiZenzoLambda(grad);
@@ -56,4 +42,42 @@ void main() {
   imageStore(uLambda, p, vec4(lambda));
   imageStore(uL, p, vec4(L));
   imageStore(uS, p, vec4(arCombine(k, L, pc.epsilon), 0.0, 0.0));
+}
+
+void main() {
+  const ivec2 size = imageSize(uS);
+  const ivec2 p0 = 2 * ivec2(gl_GlobalInvocationID.xy);
+  if (any(greaterThanEqual(p0, size))) return;
+  const ivec2 coarse = imageSize(uFields);
+  const ivec2 cell = p0 >> AR_LEVEL;
+  const vec2 t0 = vec2(p0 - (cell << AR_LEVEL)) / float(1 << AR_LEVEL);
+  const float step = 1.0 / float(1 << AR_LEVEL);
+  const vec4 wx0 = arCatmullRom(t0.x), wx1 = arCatmullRom(t0.x + step);
+  const vec4 wy0 = arCatmullRom(t0.y), wy1 = arCatmullRom(t0.y + step);
+  const ivec2 base = cell + pc.pad;
+  vec4 f00 = vec4(0.0), f10 = vec4(0.0), f01 = vec4(0.0), f11 = vec4(0.0);
+  vec4 g00 = vec4(0.0), g10 = vec4(0.0), g01 = vec4(0.0), g11 = vec4(0.0);
+  for (int j = 0; j < 4; ++j) {
+    vec4 rf0 = vec4(0.0), rf1 = vec4(0.0), rg0 = vec4(0.0), rg1 = vec4(0.0);
+    for (int i = 0; i < 4; ++i) {
+      const ivec2 q = clamp(base + ivec2(i - 1, j - 1), ivec2(0), coarse - 1);
+      const vec4 f = imageLoad(uFields, q), g = imageLoad(uGradients, q);
+      rf0 += wx0[i] * f;
+      rf1 += wx1[i] * f;
+      rg0 += wx0[i] * g;
+      rg1 += wx1[i] * g;
+    }
+    f00 += wy0[j] * rf0;
+    f10 += wy0[j] * rf1;
+    f01 += wy1[j] * rf0;
+    f11 += wy1[j] * rf1;
+    g00 += wy0[j] * rg0;
+    g10 += wy0[j] * rg1;
+    g01 += wy1[j] * rg0;
+    g11 += wy1[j] * rg1;
+  }
+  arFinish(p0, f00, g00);
+  if (p0.x + 1 < size.x) arFinish(p0 + ivec2(1, 0), f10, g10);
+  if (p0.y + 1 < size.y) arFinish(p0 + ivec2(0, 1), f01, g01);
+  if (p0.x + 1 < size.x && p0.y + 1 < size.y) arFinish(p0 + ivec2(1, 1), f11, g11);
 }

@@ -75,7 +75,7 @@ PyramidDescriptorPass::Outputs PyramidDescriptorPass::addTo(RenderGraph& graph, 
                  {KernelBinding::reads(0, out.fields), KernelBinding::reads(1, out.gradients),
                   KernelBinding::reads(2, in.curvature), KernelBinding::writes(3, out.smoothed),
                   KernelBinding::writes(4, out.lambda), KernelBinding::writes(5, out.L), KernelBinding::writes(6, out.S)},
-                 {out.S, 1, 1}, &push_, sizeof(ExpandPush));
+                 {out.S, 2, 2}, &push_, sizeof(ExpandPush));
   return out;
 }
 

@@ -45,7 +45,8 @@ const char* stageName(Stage stage) {
 Stage classifyPass(const std::string& name) {
   if (startsWith(name, "GBufferRaster") || startsWith(name, "NormalLevelsRaster")) return Stage::Raster;
   if (startsWith(name, "CurvatureSmooth") || startsWith(name, "NormalGradient") || startsWith(name, "Curvedness") ||
-      startsWith(name, "DescriptorCombine") || startsWith(name, "DescriptorH") || startsWith(name, "DescriptorV"))
+      startsWith(name, "DescriptorCombine") || startsWith(name, "DescriptorH") || startsWith(name, "DescriptorV") ||
+      startsWith(name, "Pyramid"))
     return Stage::Descriptor;
   if (startsWith(name, "LodSigma") || startsWith(name, "LodBlend")) return Stage::Lod;
   return Stage::Style;
