@@ -46,10 +46,14 @@ step "build examples"
 cmake --build "$EXAMPLES_BUILD" -j "$JOBS" || fail "build examples"
 
 # The hosts must use the installed library, not the build tree's.
+# (ldd's output is captured first: `ldd | grep -q` under pipefail fails whenever grep exits
+# before ldd has written its last line, which a loaded machine makes likely.)
 if command -v ldd >/dev/null; then
-  ldd "$EXAMPLES_BUILD/ar_c_host" | grep -q "$PREFIX/lib/libapparent_relief.so" ||
-    { ldd "$EXAMPLES_BUILD/ar_c_host"; fail "ar_c_host does not load the installed libapparent_relief.so"; }
-  if ldd "$EXAMPLES_BUILD/ar_cpp_host" | grep -q libapparent_relief; then
+  C_LIBS=$(ldd "$EXAMPLES_BUILD/ar_c_host")
+  CPP_LIBS=$(ldd "$EXAMPLES_BUILD/ar_cpp_host")
+  grep -qF "$PREFIX/lib/libapparent_relief.so" <<<"$C_LIBS" ||
+    { echo "$C_LIBS"; fail "ar_c_host does not load the installed libapparent_relief.so"; }
+  if grep -q libapparent_relief <<<"$CPP_LIBS"; then
     fail "ar_cpp_host links libapparent_relief.so; it should link the static library"
   fi
 fi
