@@ -174,6 +174,9 @@ TEST(ArDump, PyramidFilterStaysWithinItsBudgetOnRealMeshes) {
         const ar::ExrAttribute* a = f->attribute("ar.filter");
         ASSERT_NE(a, nullptr);
         EXPECT_EQ(std::get<std::string>(a->value), filter);
+        const ar::ExrAttribute* m = f->attribute("ar.pyramidMinSigma");
+        ASSERT_NE(m, nullptr);
+        EXPECT_EQ(std::get<float>(m->value), 4.0f);
         frames.push_back(std::move(*f));
         fs::remove_all(dir);
       }

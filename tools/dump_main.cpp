@@ -146,6 +146,7 @@ ExrFrame exrFrameOf(const RenderedFrame& rf, const FrameConfig& cfg, const Camer
       {"ar.sigmaMax", d.sigmaMax},
       {"ar.scales", d.scales},
       {"ar.filter", std::string(filterModeName(d.filter))},
+      {"ar.pyramidMinSigma", d.pyramidMinSigma},
       {"ar.arm", cfg.style.arm},
       {"ar.xtoon", cfg.style.xtoon},
       {"ar.light", lightDirection(cfg.style)},
