@@ -31,57 +31,70 @@ std::string plural(uint32_t n, const char* one, const char* many) {
   return std::to_string(n) + " " + (n == 1 ? one : many);
 }
 
-// Counts vertices whose incident faces split into more than one edge-connected fan
-// (a "bow tie"): union-find over the faces around each vertex.
-uint32_t countNonManifoldVertices(const std::vector<uint32_t>& tris, size_t vertexCount, unsigned threads) {
-  std::vector<uint32_t> offsets(vertexCount + 1, 0);
-  for (uint32_t v : tris) ++offsets[v + 1];
-  for (size_t i = 0; i < vertexCount; ++i) offsets[i + 1] += offsets[i];
-  std::vector<uint32_t> faces(tris.size());
-  std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
-  for (size_t c = 0; c < tris.size(); ++c) faces[fill[tris[c]]++] = uint32_t(c / 3);
+// The corners (3·face + k) of each vertex of a triangle list, ascending (a counting sort
+// keeps the order): vertex v's are corners[offsets[v] .. offsets[v + 1]).
+struct CornerIndex {
+  std::vector<uint32_t> offsets, corners;
+};
 
+CornerIndex cornerIndex(const std::vector<uint32_t>& tris, size_t vertexCount) {
+  CornerIndex ci;
+  ci.offsets.assign(vertexCount + 1, 0);
+  for (uint32_t v : tris) ++ci.offsets[v + 1];
+  for (size_t i = 0; i < vertexCount; ++i) ci.offsets[i + 1] += ci.offsets[i];
+  ci.corners.resize(tris.size());
+  std::vector<uint32_t> fill(ci.offsets.begin(), ci.offsets.end() - 1);
+  for (size_t c = 0; c < tris.size(); ++c) ci.corners[fill[tris[c]]++] = uint32_t(c);
+  return ci;
+}
+
+// Counts vertices whose incident faces split into more than one edge-connected fan
+// (a "bow tie"): union-find over the faces around each vertex (`around`: cornerIndex(tris)).
+uint32_t countNonManifoldVertices(const std::vector<uint32_t>& tris, const CornerIndex& around, unsigned threads) {
+  const size_t vertexCount = around.offsets.size() - 1;
   // Each vertex on its own: a count per range, summed.
   const unsigned tn = detail::resolveThreadCount(threads, vertexCount, 4096);
   std::vector<uint32_t> counts(tn, 0);
-  detail::parallelFor(tn, tn, [&](size_t tb, size_t te) {
+  detail::parallelRanges(vertexCount, tn, [&](unsigned t, size_t vb, size_t ve) {
     std::vector<uint32_t> parent;
     std::vector<std::pair<uint32_t, uint32_t>> others;
-    for (size_t t = tb; t < te; ++t) {
-      uint32_t count = 0;
-      for (size_t v = vertexCount * t / tn; v < vertexCount * (t + 1) / tn; ++v) {
-        uint32_t b = offsets[v], e = offsets[v + 1];
-        if (e - b < 2) continue;
-        parent.resize(e - b);
-        for (uint32_t i = 0; i < e - b; ++i) parent[i] = i;
-        auto find = [&](uint32_t x) {
-          while (parent[x] != x) x = parent[x] = parent[parent[x]];
-          return x;
-        };
-        // Two faces around v are in the same fan when they share an edge (v, x). Valences are
-        // small, so a sorted list of (x, face) pairs beats a hash map here.
-        others.clear();
-        for (uint32_t i = b; i < e; ++i) {
-          uint32_t f = faces[i];
-          for (int k = 0; k < 3; ++k) {
-            uint32_t x = tris[3 * f + k];
-            if (x != v) others.emplace_back(x, i - b);
-          }
+    uint32_t count = 0;
+    for (size_t v = vb; v < ve; ++v) {
+      uint32_t b = around.offsets[v], e = around.offsets[v + 1];
+      if (e - b < 2) continue;
+      parent.resize(e - b);
+      for (uint32_t i = 0; i < e - b; ++i) parent[i] = i;
+      auto find = [&](uint32_t x) {
+        while (parent[x] != x) x = parent[x] = parent[parent[x]];
+        return x;
+      };
+      // Two faces around v are in the same fan when they share an edge (v, x). Valences are
+      // small, so a sorted list of (x, face) pairs beats a hash map here.
+      others.clear();
+      for (uint32_t i = b; i < e; ++i) {
+        uint32_t f = around.corners[i] / 3;
+        for (int k = 0; k < 3; ++k) {
+          uint32_t x = tris[3 * f + k];
+          if (x != v) others.emplace_back(x, i - b);
         }
-        std::sort(others.begin(), others.end());
-        for (size_t i = 1; i < others.size(); ++i)
-          if (others[i].first == others[i - 1].first) parent[find(others[i].second)] = find(others[i - 1].second);
-        uint32_t roots = 0;
-        for (uint32_t i = 0; i < e - b; ++i) roots += find(i) == i;
-        count += roots > 1;
       }
-      counts[t] = count;
+      std::sort(others.begin(), others.end());
+      for (size_t i = 1; i < others.size(); ++i)
+        if (others[i].first == others[i - 1].first) parent[find(others[i].second)] = find(others[i - 1].second);
+      uint32_t roots = 0;
+      for (uint32_t i = 0; i < e - b; ++i) roots += find(i) == i;
+      count += roots > 1;
     }
+    counts[t] = count;
   });
   uint32_t total = 0;
   for (uint32_t c : counts) total += c;
   return total;
 }
+
+std::vector<glm::dvec3> angleWeightedNormals(const std::vector<glm::dvec3>& positions,
+                                             const std::vector<uint32_t>& triangles, const CornerIndex& around,
+                                             std::vector<uint8_t>* valid, unsigned threads);
 
 } // namespace
 
@@ -163,30 +176,29 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
     }
   };
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> partners(tn);  // (i, j < i) per range
-  detail::parallelFor(tn, tn, [&](size_t tb, size_t te) {
-    for (size_t t = tb; t < te; ++t)
-      for (size_t i = n * t / tn; i < n * (t + 1) / tn; ++i) {
-        if (keyOf[i] == UINT64_MAX) continue;
-        glm::dvec3 q = scaled(positions[i]);
-        glm::ivec3 c = cellOf(q);
-        glm::ivec3 from, to;
-        for (int a = 0; a < 3; ++a) {
-          double frac = q[a] - double(c[a]);
-          from[a] = frac < edge ? -1 : 0;
-          to[a] = frac > 1.0 - edge ? 1 : 0;
-        }
-        for (int dz = from.z; dz <= to.z; ++dz)
-          for (int dy = from.y; dy <= to.y; ++dy)
-            for (int dx = from.x; dx <= to.x; ++dx) {
-              const Run* run = runOf(key(c + glm::ivec3(dx, dy, dz)));
-              if (!run) continue;
-              for (uint32_t r = run->begin; r < run->end && cells[r].second < i; ++r) {
-                const uint32_t j = cells[r].second;
-                glm::dvec3 d = glm::dvec3(positions[j]) - glm::dvec3(positions[i]);
-                if (glm::dot(d, d) <= tol2) partners[t].emplace_back(uint32_t(i), j);
-              }
-            }
+  detail::parallelRanges(n, tn, [&](unsigned t, size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) {
+      if (keyOf[i] == UINT64_MAX) continue;
+      glm::dvec3 q = scaled(positions[i]);
+      glm::ivec3 c = cellOf(q);
+      glm::ivec3 from, to;
+      for (int a = 0; a < 3; ++a) {
+        double frac = q[a] - double(c[a]);
+        from[a] = frac < edge ? -1 : 0;
+        to[a] = frac > 1.0 - edge ? 1 : 0;
       }
+      for (int dz = from.z; dz <= to.z; ++dz)
+        for (int dy = from.y; dy <= to.y; ++dy)
+          for (int dx = from.x; dx <= to.x; ++dx) {
+            const Run* run = runOf(key(c + glm::ivec3(dx, dy, dz)));
+            if (!run) continue;
+            for (uint32_t r = run->begin; r < run->end && cells[r].second < i; ++r) {
+              const uint32_t j = cells[r].second;
+              glm::dvec3 d = glm::dvec3(positions[j]) - glm::dvec3(positions[i]);
+              if (glm::dot(d, d) <= tol2) partners[t].emplace_back(uint32_t(i), j);
+            }
+          }
+    }
   });
   for (const auto& part : partners)  // ranges in index order, each in index order
     for (size_t k = 0; k < part.size();) {
@@ -203,6 +215,14 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
 
 std::vector<glm::dvec3> angleWeightedNormals(const std::vector<glm::dvec3>& positions,
                                              const std::vector<uint32_t>& triangles,
+                                             std::vector<uint8_t>* valid, unsigned threads) {
+  return angleWeightedNormals(positions, triangles, cornerIndex(triangles, positions.size()), valid, threads);
+}
+
+namespace {
+
+std::vector<glm::dvec3> angleWeightedNormals(const std::vector<glm::dvec3>& positions,
+                                             const std::vector<uint32_t>& triangles, const CornerIndex& around,
                                              std::vector<uint8_t>* valid, unsigned threads) {
   const size_t nv = positions.size(), nf = triangles.size() / 3;
   const unsigned tn = detail::resolveThreadCount(threads, std::max(nv, nf), 4096);
@@ -222,21 +242,14 @@ std::vector<glm::dvec3> angleWeightedNormals(const std::vector<glm::dvec3>& posi
   });
   // Each vertex gathers its corners in ascending face order: the order (and so the sums, to
   // the bit) of a face-order scatter, independent of the thread count.
-  std::vector<uint32_t> offsets(nv + 1, 0);
-  for (size_t c = 0; c < 3 * nf; ++c) ++offsets[triangles[c] + 1];
-  for (size_t v = 0; v < nv; ++v) offsets[v + 1] += offsets[v];
-  std::vector<uint32_t> corners(3 * nf);
-  {
-    std::vector<uint32_t> fill(offsets.begin(), offsets.end() - 1);
-    for (size_t c = 0; c < 3 * nf; ++c) corners[fill[triangles[c]]++] = uint32_t(c);
-  }
   std::vector<glm::dvec3> sum(nv, glm::dvec3(0.0));
   if (valid) valid->assign(nv, 1);
   detail::parallelFor(nv, tn, [&](size_t b, size_t e) {
     for (size_t v = b; v < e; ++v) {
       glm::dvec3 s(0.0);
-      for (uint32_t k = offsets[v]; k < offsets[v + 1]; ++k) {
-        const uint32_t c = corners[k], f = c / 3;
+      for (uint32_t k = around.offsets[v]; k < around.offsets[v + 1]; ++k) {
+        const uint32_t c = around.corners[k], f = c / 3;
+        if (f >= nf) continue;  // a trailing partial face (a list not of triples) has no normal
         const glm::dvec3& fn = faceNormal[f];
         if (fn == glm::dvec3(0.0)) continue;
         const uint32_t a = triangles[3 * f], bb = triangles[3 * f + 1], cc = triangles[3 * f + 2];
@@ -257,6 +270,8 @@ std::vector<glm::dvec3> angleWeightedNormals(const std::vector<glm::dvec3>& posi
   });
   return sum;
 }
+
+} // namespace
 
 Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
   try {
@@ -393,7 +408,9 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
     }
     rep.boundaryEdges = boundary;
     rep.nonManifoldEdges = nonManifold;
-    rep.nonManifoldVertices = uint32_t(countNonManifoldVertices(wtris, n, options.threads));
+    // One corner index of the welded faces serves the fan count and the normals.
+    const CornerIndex around = cornerIndex(wtris, n);
+    rep.nonManifoldVertices = countNonManifoldVertices(wtris, around, options.threads);
     if (boundary)
       addWarning(rep, plural(boundary, "boundary edge", "boundary edges") +
                           " (open mesh): one-sided curvature estimates there");
@@ -417,7 +434,7 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
     std::vector<glm::dvec3> wpos(n);
     for (size_t v = 0; v < n; ++v) wpos[v] = glm::dvec3(mesh.positions[v]);
     std::vector<uint8_t> valid;
-    std::vector<glm::dvec3> computed = angleWeightedNormals(wpos, wtris, &valid, options.threads);
+    std::vector<glm::dvec3> computed = angleWeightedNormals(wpos, wtris, around, &valid, options.threads);
     if (mesh.normals.size() != n) {
       if (!mesh.normals.empty())
         addWarning(rep, "normal count does not match the vertex count: normals recomputed");
@@ -481,38 +498,33 @@ Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh, unsigned threads) {
       w.triangles[i] = w.vertexOf[mesh.indices[i]];
     }
     // Corner CSR, ascending corner order per vertex (a counting sort keeps it).
-    w.cornerOffsets.assign(m + 1, 0);
-    for (uint32_t t : w.triangles) ++w.cornerOffsets[t + 1];
-    for (size_t i = 0; i < m; ++i) w.cornerOffsets[i + 1] += w.cornerOffsets[i];
-    w.corners.resize(w.triangles.size());
-    std::vector<uint32_t> fill(w.cornerOffsets.begin(), w.cornerOffsets.end() - 1);
-    for (size_t c = 0; c < w.triangles.size(); ++c) w.corners[fill[w.triangles[c]]++] = uint32_t(c);
+    CornerIndex around = cornerIndex(w.triangles, m);
+    w.cornerOffsets = std::move(around.offsets);
+    w.corners = std::move(around.corners);
     // Vertex adjacency from the corners: each range of vertices lists its neighbours on its
     // own, then the lists are laid end to end.
     const unsigned tn = detail::resolveThreadCount(threads, m, 4096);
     std::vector<std::vector<uint32_t>> lists(tn);
     w.neighbourOffsets.assign(m + 1, 0);
-    detail::parallelFor(tn, tn, [&](size_t tb, size_t te) {
+    detail::parallelRanges(m, tn, [&](unsigned t, size_t b, size_t e) {
       std::vector<uint32_t> nb;
-      for (size_t t = tb; t < te; ++t)
-        for (size_t i = m * t / tn; i < m * (t + 1) / tn; ++i) {
-          nb.clear();
-          for (uint32_t k = w.cornerOffsets[i]; k < w.cornerOffsets[i + 1]; ++k) {
-            uint32_t c = w.corners[k], f = c / 3 * 3, j = c % 3;
-            nb.push_back(w.triangles[f + (j + 1) % 3]);
-            nb.push_back(w.triangles[f + (j + 2) % 3]);
-          }
-          std::sort(nb.begin(), nb.end());
-          nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
-          lists[t].insert(lists[t].end(), nb.begin(), nb.end());
-          w.neighbourOffsets[i + 1] = uint32_t(nb.size());
+      for (size_t i = b; i < e; ++i) {
+        nb.clear();
+        for (uint32_t k = w.cornerOffsets[i]; k < w.cornerOffsets[i + 1]; ++k) {
+          uint32_t c = w.corners[k], f = c / 3 * 3, j = c % 3;
+          nb.push_back(w.triangles[f + (j + 1) % 3]);
+          nb.push_back(w.triangles[f + (j + 2) % 3]);
         }
+        std::sort(nb.begin(), nb.end());
+        nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
+        lists[t].insert(lists[t].end(), nb.begin(), nb.end());
+        w.neighbourOffsets[i + 1] = uint32_t(nb.size());
+      }
     });
     for (size_t i = 0; i < m; ++i) w.neighbourOffsets[i + 1] += w.neighbourOffsets[i];
     w.neighbours.resize(w.neighbourOffsets[m]);
-    detail::parallelFor(tn, tn, [&](size_t tb, size_t te) {
-      for (size_t t = tb; t < te; ++t)
-        std::copy(lists[t].begin(), lists[t].end(), w.neighbours.begin() + w.neighbourOffsets[m * t / tn]);
+    detail::parallelRanges(m, tn, [&](unsigned t, size_t b, size_t) {
+      std::copy(lists[t].begin(), lists[t].end(), w.neighbours.begin() + w.neighbourOffsets[b]);
     });
     return w;
   } catch (const std::bad_alloc&) {
@@ -526,11 +538,10 @@ double medianWeldedEdgeLength(const WeldedMesh& w, unsigned threads) {
   const size_t m = w.vertexCount();
   const unsigned tn = detail::resolveThreadCount(threads, m, 4096);
   std::vector<std::vector<double>> parts(tn);
-  detail::parallelFor(tn, tn, [&](size_t tb, size_t te) {
-    for (size_t t = tb; t < te; ++t)
-      for (size_t i = m * t / tn; i < m * (t + 1) / tn; ++i)
-        for (uint32_t k = w.neighbourOffsets[i]; k < w.neighbourOffsets[i + 1]; ++k)
-          if (w.neighbours[k] > i) parts[t].push_back(glm::length(w.positions[i] - w.positions[w.neighbours[k]]));
+  detail::parallelRanges(m, tn, [&](unsigned t, size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i)
+      for (uint32_t k = w.neighbourOffsets[i]; k < w.neighbourOffsets[i + 1]; ++k)
+        if (w.neighbours[k] > i) parts[t].push_back(glm::length(w.positions[i] - w.positions[w.neighbours[k]]));
   });
   std::vector<double> lengths;
   for (const auto& p : parts) lengths.insert(lengths.end(), p.begin(), p.end());
