@@ -66,20 +66,14 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
   for (Level& lv : levels_) {
     DescriptorLevelImages li;
     li.sigma = lv.sigma;
-    if (lv.pyramid) {
-      const PyramidDescriptorPass::Outputs f =
-          lv.pyramid->addTo(graph, {gbuffer.curvature, pyramid[static_cast<size_t>(lv.pyramid->level() - 1)]});
-      li.smoothedCurvature = f.smoothed;
-      li.lambda = f.lambda;
-      li.L = f.L;
-      li.S = f.S;
-    } else {
-      const ScaleDescriptorPass::Outputs f = lv.pass->addTo(graph, {gbuffer.curvature, gbuffer.normal});
-      li.smoothedCurvature = f.smoothed;
-      li.lambda = f.lambda;
-      li.L = f.L;
-      li.S = f.S;
-    }
+    const ScaleChannelImages c =
+        lv.pyramid
+            ? lv.pyramid->addTo(graph, {gbuffer.curvature, pyramid[static_cast<size_t>(lv.pyramid->level() - 1)]}).channels
+            : lv.pass->addTo(graph, {gbuffer.curvature, gbuffer.normal}).channels;
+    li.smoothedCurvature = c.smoothed;
+    li.lambda = c.lambda;
+    li.L = c.L;
+    li.S = c.S;
     out.levels.push_back(li);
   }
   auto sigma = lod_->addTargetSigma(graph, {gbuffer.curvature, sigmaMap});

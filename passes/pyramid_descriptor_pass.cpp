@@ -55,10 +55,8 @@ PyramidDescriptorPass::Outputs PyramidDescriptorPass::addTo(RenderGraph& graph, 
   out.gradientH = graph.createImage(scaledName("PyramidGradientH", s), {VK_FORMAT_R32G32B32A32_SFLOAT, w, h});
   out.fields = graph.createImage(scaledName("PyramidFields", s), {VK_FORMAT_R32G32B32A32_SFLOAT, w, h});
   out.gradients = graph.createImage(scaledName("PyramidGradients", s), {VK_FORMAT_R32G32B32A32_SFLOAT, w, h});
-  out.smoothed = graph.createImage(scaledName("k1s,k2s", s), {VK_FORMAT_R32G32_SFLOAT});
-  out.lambda = graph.createImage(scaledName("lambda", s), {VK_FORMAT_R32_SFLOAT});
-  out.L = graph.createImage(scaledName("L", s), {VK_FORMAT_R32_SFLOAT});
-  out.S = graph.createImage(scaledName("S", s), {VK_FORMAT_R32G32_SFLOAT});
+  out.channels = createScaleChannelImages(graph, s);
+  const ScaleChannelImages& c = out.channels;
   const VkBuffer taps = taps_->buffer();
   constexpr uint32_t block = kFilterBlock;
   addComputePass(graph, scaledName("PyramidH", s), horizontal_,
@@ -73,9 +71,9 @@ PyramidDescriptorPass::Outputs PyramidDescriptorPass::addTo(RenderGraph& graph, 
                  {out.fields, 1, block});
   addComputePass(graph, scaledName("PyramidExpand", s), expand_,
                  {KernelBinding::reads(0, out.fields), KernelBinding::reads(1, out.gradients),
-                  KernelBinding::reads(2, in.curvature), KernelBinding::writes(3, out.smoothed),
-                  KernelBinding::writes(4, out.lambda), KernelBinding::writes(5, out.L), KernelBinding::writes(6, out.S)},
-                 {out.S, 2, 2}, &push_, sizeof(ExpandPush));
+                  KernelBinding::reads(2, in.curvature), KernelBinding::writes(3, c.smoothed),
+                  KernelBinding::writes(4, c.lambda), KernelBinding::writes(5, c.L), KernelBinding::writes(6, c.S)},
+                 {c.S, 2, 2}, &push_, sizeof(ExpandPush));
   return out;
 }
 

@@ -19,6 +19,7 @@
 #include "engine/graph/render_graph.hpp"
 #include "passes/gaussian_taps.hpp"
 #include "passes/pyramid_reduce_pass.hpp"
+#include "passes/scale_descriptor_pass.hpp"
 
 namespace ar {
 
@@ -32,10 +33,7 @@ public:
     ImageHandle smoothH, gradientH;  ///< RGBA32F, the horizontal halves (level size)
     ImageHandle fields;              ///< RGBA32F, the smoothed inputs (level size)
     ImageHandle gradients;           ///< RGBA32F (∂x a1, ∂y a1, ∂x a2, ∂y a2) (level size)
-    ImageHandle smoothed;            ///< RG32F (k̂1*, k̂2*)
-    ImageHandle lambda;              ///< R32F λ
-    ImageHandle L;                   ///< R32F L
-    ImageHandle S;                   ///< RG32F S
+    ScaleChannelImages channels;     ///< k̂*, λ, L, S at full size
   };
 
   /// Designs the coarse kernels of `sigma` at `level` (1..kPyramidMaxLevel), uploads them and

@@ -4,6 +4,13 @@
 
 namespace ar {
 
+ScaleChannelImages createScaleChannelImages(RenderGraph& graph, float sigma) {
+  return {graph.createImage(scaledName("k1s,k2s", sigma), {VK_FORMAT_R32G32_SFLOAT}),
+          graph.createImage(scaledName("lambda", sigma), {VK_FORMAT_R32_SFLOAT}),
+          graph.createImage(scaledName("L", sigma), {VK_FORMAT_R32_SFLOAT}),
+          graph.createImage(scaledName("S", sigma), {VK_FORMAT_R32G32_SFLOAT})};
+}
+
 Result<std::unique_ptr<ScaleDescriptorPass>> ScaleDescriptorPass::create(const VulkanContext& ctx,
                                                                          std::shared_ptr<const GaussianTaps> taps,
                                                                          const DescriptorParams& params) {
@@ -39,10 +46,8 @@ ScaleDescriptorPass::Outputs ScaleDescriptorPass::addTo(RenderGraph& graph, cons
   Outputs out;
   out.smoothH = graph.createImage(scaledName("CurvatureSmoothH", s), {VK_FORMAT_R32G32B32A32_SFLOAT});
   out.gradientH = graph.createImage(scaledName("NormalGradientH", s), {VK_FORMAT_R32G32B32A32_SFLOAT});
-  out.smoothed = graph.createImage(scaledName("k1s,k2s", s), {VK_FORMAT_R32G32_SFLOAT});
-  out.lambda = graph.createImage(scaledName("lambda", s), {VK_FORMAT_R32_SFLOAT});
-  out.L = graph.createImage(scaledName("L", s), {VK_FORMAT_R32_SFLOAT});
-  out.S = graph.createImage(scaledName("S", s), {VK_FORMAT_R32G32_SFLOAT});
+  out.channels = createScaleChannelImages(graph, s);
+  const ScaleChannelImages& c = out.channels;
   const VkBuffer taps = taps_->buffer();
   constexpr uint32_t block = kFilterBlock;
   addComputePass(graph, scaledName("DescriptorH", s), horizontal_,
@@ -51,9 +56,9 @@ ScaleDescriptorPass::Outputs ScaleDescriptorPass::addTo(RenderGraph& graph, cons
                  {out.smoothH, block, 1}, &hpush_, sizeof(HorizontalPush));
   addComputePass(graph, scaledName("DescriptorV", s), vertical_,
                  {KernelBinding::reads(0, out.smoothH), KernelBinding::reads(1, out.gradientH),
-                  KernelBinding::uniform(2, taps), KernelBinding::writes(3, out.smoothed),
-                  KernelBinding::writes(4, out.lambda), KernelBinding::writes(5, out.L), KernelBinding::writes(6, out.S)},
-                 {out.S, 1, block}, &vpush_, sizeof(VerticalPush));
+                  KernelBinding::uniform(2, taps), KernelBinding::writes(3, c.smoothed),
+                  KernelBinding::writes(4, c.lambda), KernelBinding::writes(5, c.L), KernelBinding::writes(6, c.S)},
+                 {c.S, 1, block}, &vpush_, sizeof(VerticalPush));
   return out;
 }
 

@@ -22,6 +22,17 @@
 
 namespace ar {
 
+/// The four per-pixel channels of one scale (SPEC sections 5–7), as every descriptor path
+/// (exact: ScaleDescriptorPass; fast: PyramidDescriptorPass) writes them.
+struct ScaleChannelImages {
+  ImageHandle smoothed;  ///< RG32F (k̂1*, k̂2*)
+  ImageHandle lambda;    ///< R32F λ
+  ImageHandle L;         ///< R32F L
+  ImageHandle S;         ///< RG32F S
+};
+/// Creates them in `graph` at its size, named "k1s,k2s[σ]", "lambda[σ]", "L[σ]", "S[σ]".
+ScaleChannelImages createScaleChannelImages(RenderGraph& graph, float sigma);
+
 class ScaleDescriptorPass {
 public:
   struct Inputs {
@@ -31,10 +42,7 @@ public:
   struct Outputs {
     ImageHandle smoothH;    ///< RGBA32F, the smoothing's horizontal half
     ImageHandle gradientH;  ///< RGBA32F, the normal gradients' horizontal half
-    ImageHandle smoothed;   ///< RG32F (k̂1*, k̂2*)
-    ImageHandle lambda;     ///< R32F λ
-    ImageHandle L;          ///< R32F L
-    ImageHandle S;          ///< RG32F S
+    ScaleChannelImages channels;
   };
 
   /// Creates both kernels for scale `taps->sigma()`; params validated (InvalidArgument otherwise).
