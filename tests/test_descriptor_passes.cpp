@@ -42,7 +42,6 @@
 #include <vector>
 
 #include "engine/graph/compiled_graph.hpp"
-#include "engine/vk/transfer.hpp"
 #include "tests/reference_passes/curvature_smooth_pass.hpp"
 #include "tests/reference_passes/curvedness_pass.hpp"
 #include "passes/descriptor_chain.hpp"
@@ -50,6 +49,7 @@
 #include "passes/gaussian_taps.hpp"
 #include "passes/lod_blend_pass.hpp"
 #include "tests/reference_passes/normal_gradient_pass.hpp"
+#include "tests/support/gpu_chain.hpp"
 #include "tests/support/gpu_fixture.hpp"
 #include "tests/support/gpu_gbuffer.hpp"
 #include "tests/support/random_gbuffer.hpp"
@@ -63,11 +63,11 @@ using ref::ImageD;
 
 constexpr double kU = 1.0 / 16777216.0;  // 2^-24
 
-const CompileOptions kPoison = [] {
-  CompileOptions o;
-  o.poisonImages = true;
-  return o;
-}();
+using test::buildChain;
+using test::ChainOutputs;
+using test::kPoison;
+using test::readOutput;
+using test::recordAndRead;
 
 // --- Tolerances (see the file comment) -----------------------------------------------------
 
@@ -127,12 +127,6 @@ Worst compare(const std::vector<float>& got, int channels, int ch, const ImageD&
 }
 
 #define EXPECT_WITHIN(worst, what) EXPECT_LE((worst).ratio, 1.0) << (worst).describe(what)
-
-Result<std::vector<float>> readOutput(const CompiledGraph& cg, ImageHandle h) {
-  const VkExtent2D e = cg.extent(h);
-  return readbackImageFloat(cg.context(), cg.image(h), cg.format(h), e.width, e.height,
-                            externalStateOf(Access::TransferRead));
-}
 
 ref::GBuffer freshGBuffer(int w, int h, uint32_t seed, bool garbage = false) {
   test::RandomGBufferOptions o;
@@ -342,61 +336,6 @@ TEST_F(GpuTest, DescriptorCombineMatchesReference) {
 }
 
 // --- The chain -------------------------------------------------------------------------------
-
-struct ChainRun {
-  std::unique_ptr<DescriptorChain> chain;
-  std::unique_ptr<CompiledGraph> graph;
-  DescriptorImages images;
-  test::GpuGBuffer upload;
-  test::UploadedImage sigmaMap;
-};
-
-struct ChainOutputs {
-  std::vector<float> k, lambda, L, S, sigma;
-};
-
-// Builds the chain with every channel exported.
-Result<ChainRun> buildChain(const VulkanContext& ctx, const ref::GBuffer& gb, const DescriptorParams& p,
-                            const ImageD* sigmaMap = nullptr) {
-  ChainRun run;
-  auto chain = DescriptorChain::create(ctx, p);
-  if (!chain) return chain.error();
-  run.chain = std::move(*chain);
-  auto up = test::uploadGBuffer(ctx, gb);
-  if (!up) return up.error();
-  run.upload = std::move(*up);
-  RenderGraph g(static_cast<uint32_t>(gb.w), static_cast<uint32_t>(gb.h));
-  const GBufferImages gi = run.upload.import(g);
-  ImageHandle map;
-  if (sigmaMap) {
-    auto m = test::uploadFloatImage(ctx, VK_FORMAT_R32_SFLOAT, gb.w, gb.h, test::interleave({sigmaMap}, 1));
-    if (!m) return m.error();
-    run.sigmaMap = std::move(*m);
-    map = run.sigmaMap.import(g, "sigmaMap");
-  }
-  auto images = run.chain->addTo(g, gi, map);
-  if (!images) return images.error();
-  run.images = *images;
-  for (ImageHandle h : {images->smoothedCurvature, images->lambda, images->L, images->S, images->sigma}) g.markOutput(h);
-  auto cg = CompiledGraph::compile(ctx, std::move(g), kPoison);
-  if (!cg) return cg.error();
-  run.graph = std::move(*cg);
-  return run;
-}
-
-Result<ChainOutputs> recordAndRead(const VulkanContext& ctx, ChainRun& run) {
-  AR_TRY(ctx.submitAndWait([&](VkCommandBuffer cmd) { run.graph->record(cmd); }));
-  ChainOutputs o;
-  const DescriptorImages& im = run.images;
-  std::vector<float>* dst[] = {&o.k, &o.lambda, &o.L, &o.S, &o.sigma};
-  const ImageHandle src[] = {im.smoothedCurvature, im.lambda, im.L, im.S, im.sigma};
-  for (int i = 0; i < 5; ++i) {
-    auto r = readOutput(*run.graph, src[i]);
-    if (!r) return r.error();
-    *dst[i] = std::move(*r);
-  }
-  return o;
-}
 
 // Per-pixel tolerances of one scale's channels, from the reference's own values.
 struct ScaleTolerance {

@@ -10,6 +10,7 @@
 #include "engine/graph/compiled_graph.hpp"
 #include "engine/vk/pipeline.hpp"
 #include "engine/vk/transfer.hpp"
+#include "tests/support/gpu_chain.hpp"
 #include "tests/support/gpu_fixture.hpp"
 
 namespace ar {
@@ -93,19 +94,10 @@ struct TestPasses {
 };
 
 // Every GPU graph test poisons graph-created images so that an unwritten pixel reads NaN.
-const CompileOptions kPoison = [] {
-  CompileOptions o;
-  o.poisonImages = true;
-  return o;
-}();
+using test::kPoison;
+using test::readOutput;
 
 float ramp(uint32_t x, uint32_t y) { return static_cast<float>(x) + 1000.0f * static_cast<float>(y); }
-
-Result<std::vector<float>> readOutput(const CompiledGraph& cg, ImageHandle h) {
-  const VkExtent2D e = cg.extent(h);
-  return readbackImageFloat(cg.context(), cg.image(h), cg.format(h), e.width, e.height,
-                            externalStateOf(Access::TransferRead));
-}
 
 TEST_F(GpuTest, RasterThenThreeComputePassesMatchCpu) {
   const uint32_t W = 37, H = 23;  // odd sizes: partial workgroups at the borders

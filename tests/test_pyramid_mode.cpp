@@ -11,10 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "engine/graph/compiled_graph.hpp"
-#include "engine/vk/transfer.hpp"
 #include "passes/descriptor_chain.hpp"
 #include "passes/pyramid_taps.hpp"
+#include "tests/support/gpu_chain.hpp"
 #include "tests/support/gpu_fixture.hpp"
 #include "tests/support/gpu_gbuffer.hpp"
 #include "tests/support/pyramid_reference.hpp"
@@ -119,59 +118,15 @@ TEST(PyramidTaps, DesignedKernelsKeepTheMomentsAndMatchTheTruncatedGaussian) {
 
 // --- GPU ---------------------------------------------------------------------------------
 
-struct Run {
-  std::unique_ptr<DescriptorChain> chain;
-  std::unique_ptr<CompiledGraph> graph;
-  DescriptorImages images;
-  test::GpuGBuffer upload;
-};
-
-Result<std::vector<float>> readOutput(const CompiledGraph& cg, ImageHandle h) {
-  const VkExtent2D e = cg.extent(h);
-  return readbackImageFloat(cg.context(), cg.image(h), cg.format(h), e.width, e.height,
-                            externalStateOf(Access::TransferRead));
-}
-
-// Every graph image is filled with NaN before its first writer, so an unwritten pixel fails.
-const CompileOptions kPoison = [] {
-  CompileOptions o;
-  o.poisonImages = true;
-  return o;
-}();
-
-struct Outputs {
-  std::vector<float> k, lambda, L, S;
-};
-
-Result<Outputs> runChain(const VulkanContext& ctx, const ref::GBuffer& gb, const DescriptorParams& p,
-                         std::vector<std::string>* passNames = nullptr) {
-  Run run;
-  auto chain = DescriptorChain::create(ctx, p);
-  if (!chain) return chain.error();
-  run.chain = std::move(*chain);
-  auto up = test::uploadGBuffer(ctx, gb);
-  if (!up) return up.error();
-  run.upload = std::move(*up);
-  RenderGraph g(static_cast<uint32_t>(gb.w), static_cast<uint32_t>(gb.h));
-  auto images = run.chain->addTo(g, run.upload.import(g));
-  if (!images) return images.error();
-  run.images = *images;
-  for (ImageHandle h : {images->smoothedCurvature, images->lambda, images->L, images->S}) g.markOutput(h);
-  auto cg = CompiledGraph::compile(ctx, std::move(g), kPoison);
-  if (!cg) return cg.error();
-  run.graph = std::move(*cg);
+// The chain with every channel exported (tests/support/gpu_chain.hpp), recorded once; with
+// `passNames`, the names of the compiled graph's passes.
+Result<test::ChainOutputs> runChain(const VulkanContext& ctx, const ref::GBuffer& gb, const DescriptorParams& p,
+                                    std::vector<std::string>* passNames = nullptr) {
+  auto run = test::buildChain(ctx, gb, p);
+  if (!run) return run.error();
   if (passNames)
-    for (const auto& pass : run.graph->graph().passes()) passNames->push_back(pass.name);
-  AR_TRY(ctx.submitAndWait([&](VkCommandBuffer cmd) { run.graph->record(cmd); }));
-  Outputs o;
-  std::vector<float>* dst[] = {&o.k, &o.lambda, &o.L, &o.S};
-  const ImageHandle src[] = {run.images.smoothedCurvature, run.images.lambda, run.images.L, run.images.S};
-  for (int i = 0; i < 4; ++i) {
-    auto r = readOutput(*run.graph, src[i]);
-    if (!r) return r.error();
-    *dst[i] = std::move(*r);
-  }
-  return o;
+    for (const auto& pass : run->graph->graph().passes()) passNames->push_back(pass.name);
+  return test::recordAndRead(ctx, *run);
 }
 
 DescriptorParams pyramidParams(float sigma) {
