@@ -450,10 +450,8 @@ int main(int argc, char** argv) {
                 c.params.pyramidMinSigma = pyramidMinSigma;
                 if (filter == FilterMode::Pyramid) {
                   // A row of the fast mode only where it changes a scale (else it is the exact row).
-                  const std::vector<float> scales =
-                      c.params.lod == LodMode::Off ? std::vector<float>{c.params.sigma} : lodScales(c.params);
                   bool changes = false;
-                  for (float sc : scales) changes = changes || pyramidLevel(sc, c.params.pyramidMinSigma) > 0;
+                  for (float sc : pipelineScales(c.params)) changes = changes || pyramidLevel(sc, c.params.pyramidMinSigma) > 0;
                   if (!changes) continue;
                 }
                 std::cerr << "ar-bench: " << spec.name << " " << res.w << "x" << res.h << " " << c.scalesLabel() << " "

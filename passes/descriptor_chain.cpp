@@ -10,7 +10,7 @@ Result<std::unique_ptr<DescriptorChain>> DescriptorChain::create(const VulkanCon
   AR_TRY(validate(params));
   std::unique_ptr<DescriptorChain> chain(new DescriptorChain());
   chain->params_ = params;
-  const std::vector<float> sigmas = params.lod == LodMode::Off ? std::vector<float>{params.sigma} : lodScales(params);
+  const std::vector<float> sigmas = pipelineScales(params);
   int deepest = 0;
   for (float s : sigmas) {
     Level lv;

@@ -48,8 +48,7 @@ Result<void> PyramidDescriptorPass::setParams(const DescriptorParams& params) {
 PyramidDescriptorPass::Outputs PyramidDescriptorPass::addTo(RenderGraph& graph, const Inputs& in) {
   const float s = sigma_;
   push_.pad = in.level.pad;
-  const uint32_t margin = 2 * static_cast<uint32_t>(in.level.pad);
-  const uint32_t w = pyramidLevelSize(graph.width(), level_) + margin, h = pyramidLevelSize(graph.height(), level_) + margin;
+  const uint32_t w = in.level.width, h = in.level.height;
   Outputs out;
   out.smoothH = graph.createImage(scaledName("PyramidSmoothH", s), {VK_FORMAT_R32G32B32A32_SFLOAT, w, h});
   out.gradientH = graph.createImage(scaledName("PyramidGradientH", s), {VK_FORMAT_R32G32B32A32_SFLOAT, w, h});

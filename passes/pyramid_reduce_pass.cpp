@@ -1,9 +1,9 @@
 #include "passes/pyramid_reduce_pass.hpp"
 
 #include <algorithm>
-#include <string>
 
 #include "passes/compute_pass.hpp"
+#include "passes/gaussian_taps.hpp"
 #include "passes/pyramid_taps.hpp"
 
 namespace ar {
@@ -38,24 +38,22 @@ std::vector<PyramidLevelImages> PyramidReducePass::addTo(RenderGraph& graph, Ima
     li.level = l;
     li.pad = pads[static_cast<size_t>(l - 1)];
     const uint32_t margin = 2 * static_cast<uint32_t>(li.pad);
-    const uint32_t w = pyramidLevelSize(graph.width(), l) + margin, h = pyramidLevelSize(graph.height(), l) + margin;
-    // Appended, not `"[" + string`: GCC 12's -Wrestrict misfires on that (gaussian_taps.cpp).
-    auto named = [l](const char* base) {
-      return std::string(base).append(1, '[').append(std::to_string(l)).append(1, ']');
-    };
-    li.inputs = graph.createImage(named("PyramidInputs"), {VK_FORMAT_R32G32B32A32_SFLOAT, w, h});
-    li.normalY = graph.createImage(named("PyramidNormalY"), {VK_FORMAT_R32_SFLOAT, w, h});
+    li.width = pyramidLevelSize(graph.width(), l) + margin;
+    li.height = pyramidLevelSize(graph.height(), l) + margin;
+    const float tag = static_cast<float>(l);  // "…[l]", as scales are named
+    li.inputs = graph.createImage(scaledName("PyramidInputs", tag), {VK_FORMAT_R32G32B32A32_SFLOAT, li.width, li.height});
+    li.normalY = graph.createImage(scaledName("PyramidNormalY", tag), {VK_FORMAT_R32_SFLOAT, li.width, li.height});
     const bool first = l == 1;
     const ImageHandle a = first ? curvature : out.back().inputs, b = first ? normal : out.back().normalY;
     const std::vector<KernelBinding> bindings = {KernelBinding::reads(0, a), KernelBinding::reads(1, b),
                                                  KernelBinding::writes(2, li.inputs), KernelBinding::writes(3, li.normalY)};
     if (first) {
       push_.padOut = li.pad;
-      addComputePass(graph, named("PyramidReduce"), fromGBuffer_, bindings, {li.inputs, 1, 1}, &push_, sizeof(GBufferPush));
+      addComputePass(graph, scaledName("PyramidReduce", tag), fromGBuffer_, bindings, {li.inputs, 1, 1}, &push_, sizeof(GBufferPush));
     } else {
       LevelPush& lp = levelPush_[static_cast<size_t>(l - 1)];
       lp = {out.back().pad, li.pad};
-      addComputePass(graph, named("PyramidReduce"), fromLevel_, bindings, {li.inputs, 1, 1}, &lp, sizeof(LevelPush));
+      addComputePass(graph, scaledName("PyramidReduce", tag), fromLevel_, bindings, {li.inputs, 1, 1}, &lp, sizeof(LevelPush));
     }
     out.push_back(li);
   }

@@ -27,6 +27,7 @@ namespace ar {
 struct PyramidLevelImages {
   int level = 0;
   int pad = 0;
+  uint32_t width = 0, height = 0;  ///< the images' size, margins included
   ImageHandle inputs;   ///< RGBA32F (m·k̂1, m·k̂2, m, m·n.x)
   ImageHandle normalY;  ///< R32F m·n.y
 };

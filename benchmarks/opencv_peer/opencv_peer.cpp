@@ -61,7 +61,7 @@ Result<OpenCvPeer> OpenCvPeer::create(const DescriptorParams& params, const Peer
   OpenCvPeer peer;
   peer.params_ = params;
   peer.options_ = options;
-  peer.scales_ = params.lod == LodMode::Off ? std::vector<float>{params.sigma} : lodScales(params);
+  peer.scales_ = pipelineScales(params);
   peer.K_ = scalingK(params.bits);
   peer.stripes_ = options.stripes > 0 ? options.stripes : std::max(1, cv::getNumThreads());
   try {

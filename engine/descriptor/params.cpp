@@ -205,6 +205,10 @@ std::vector<float> lodScales(const DescriptorParams& p) {
   return s;
 }
 
+std::vector<float> pipelineScales(const DescriptorParams& p) {
+  return p.lod == LodMode::Off ? std::vector<float>{p.sigma} : lodScales(p);
+}
+
 float scalingOverAlpha(const DescriptorParams& params) {
   return static_cast<float>(scalingK(params.bits) / static_cast<double>(params.alpha));
 }

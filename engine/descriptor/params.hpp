@@ -173,6 +173,9 @@ Result<float> autoAlphaL(const std::vector<float>& lambda, const std::vector<flo
 /// last exactly sigmaMin and sigmaMax). Precondition: validate(params) succeeded.
 std::vector<float> lodScales(const DescriptorParams& params);
 
+/// The scales a descriptor pipeline computes: {sigma} with LodMode::Off, else lodScales().
+std::vector<float> pipelineScales(const DescriptorParams& params);
+
 /// The constants the kernels take as push constants, each folded in double (one float
 /// rounding instead of several): K/α of S_α (SPEC section 3), σ^(2γ)·K/αL of λ's
 /// normalization and scaling and exp(β) of E_β (section 6).
