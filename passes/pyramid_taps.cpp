@@ -94,26 +94,8 @@ PyramidKernels designPyramidKernels(float sigma, int level) {
   out.level = level;
   const int r = gaussianRadius(sigma), half = 2 * ((1 << level) - 1);
   out.radius = (r + half + (1 << level) - 1) >> level;  // ceil((R + half) / 2^l): K covers g
-  // SPEC section 4's kernels in double (gaussianWeights() rounds to float).
-  const double s2 = 2.0 * double(sigma) * double(sigma);
-  std::vector<double> g(static_cast<size_t>(2 * r + 1)), d(g.size());
-  double sum = 0.0, moment = 0.0;
-  for (int t = -r; t <= r; ++t) {
-    const double e = std::exp(-double(t) * double(t) / s2);
-    sum += e;
-    moment += double(t) * double(t) * e;
-  }
-  for (int t = -r; t <= r; ++t) {
-    const double e = std::exp(-double(t) * double(t) / s2);
-    g[static_cast<size_t>(t + r)] = e / sum;
-    d[static_cast<size_t>(t + r)] = -double(t) * e / moment;
-  }
-  if (level == 0) {
-    out.radius = r;
-    out.smoothing = g;
-    out.derivative = d;
-    return out;
-  }
+  // SPEC section 4's kernels in double (gaussianWeights() rounds them to float).
+  const std::vector<double> g = gaussianWeightsExact(sigma), d = gaussianDerivativeWeightsExact(sigma);
   out.smoothing = constrainedFit(level, out.radius, g, false);
   out.derivative = constrainedFit(level, out.radius, d, true);
   return out;

@@ -151,24 +151,31 @@ std::vector<double> gaussianProfile(float sigma) {
 
 } // namespace
 
-std::vector<float> gaussianWeights(float sigma) {
-  const std::vector<double> e = gaussianProfile(sigma);
+std::vector<double> gaussianWeightsExact(float sigma) {
+  std::vector<double> e = gaussianProfile(sigma);
   double sum = 0.0;
   for (double v : e) sum += v;
-  std::vector<float> w(e.size());
-  for (size_t i = 0; i < e.size(); ++i) w[i] = static_cast<float>(e[i] / sum);
-  return w;
+  for (double& v : e) v /= sum;
+  return e;
 }
 
-std::vector<float> gaussianDerivativeWeights(float sigma) {
-  const std::vector<double> e = gaussianProfile(sigma);
+std::vector<double> gaussianDerivativeWeightsExact(float sigma) {
+  std::vector<double> e = gaussianProfile(sigma);
   const int r = static_cast<int>(e.size() / 2);
   double second = 0.0;  // Σ u²e(u)
   for (int t = -r; t <= r; ++t) second += double(t) * t * e[static_cast<size_t>(t + r)];
-  std::vector<float> w(e.size());
-  for (int t = -r; t <= r; ++t)
-    w[static_cast<size_t>(t + r)] = static_cast<float>(-t * e[static_cast<size_t>(t + r)] / second);
-  return w;
+  for (int t = -r; t <= r; ++t) e[static_cast<size_t>(t + r)] = -t * e[static_cast<size_t>(t + r)] / second;
+  return e;
+}
+
+std::vector<float> gaussianWeights(float sigma) {
+  const std::vector<double> w = gaussianWeightsExact(sigma);
+  return std::vector<float>(w.begin(), w.end());
+}
+
+std::vector<float> gaussianDerivativeWeights(float sigma) {
+  const std::vector<double> w = gaussianDerivativeWeightsExact(sigma);
+  return std::vector<float>(w.begin(), w.end());
 }
 
 Result<float> autoAlphaL(const std::vector<float>& lambda, const std::vector<float>& mask, float sigma, float gamma,

@@ -159,6 +159,10 @@ std::vector<float> gaussianWeights(float sigma);
 /// the response to the ramp f(x) = x is +1: f ⊗ g' is df/dx in units per pixel.
 /// Precondition: σ in [0.5, 64].
 std::vector<float> gaussianDerivativeWeights(float sigma);
+/// The same two kernels before the rounding to float (the pyramid's coarse kernels are fitted
+/// to these, passes/pyramid_taps.hpp).
+std::vector<double> gaussianWeightsExact(float sigma);
+std::vector<double> gaussianDerivativeWeightsExact(float sigma);
 
 /// The automatic αL of SPEC section 6: the `percentile`-th percentile (0 < p ≤ 100, linear
 /// interpolation between order statistics, numpy's default: position p/100·(n − 1) in the
