@@ -1,11 +1,13 @@
-// Body of the LOD blend kernels (SPEC section 8): with σ clamped to [σ_0, σ_{M−1}], the largest
-// j ≤ M − 2 with σ_j ≤ σ and t = log(σ/σ_j)/log(σ_{j+1}/σ_j), out = (1 − t)·v_j + t·v_{j+1}.
-// Only the two levels with a non-zero weight are loaded. The including kernel defines
-// AR_LEVEL_FORMAT (the storage format of the levels and of the output).
+// Body of the LOD blend kernels (SPEC section 8): out = (1 − t)·v_j + t·v_{j+1} with the
+// per-pixel choice (j, t) that LodSigma wrote (lod_sigma.glsl). Only the levels with a non-zero
+// weight are loaded (v_j where t < 1, v_{j+1} where t > 0): the tile mask of
+// lod_scale_tiles.comp sets the same bits, and a level's descriptor kernels leave the other
+// pixels unwritten. The including kernel defines AR_LEVEL_FORMAT (the storage format of the
+// levels and of the output).
 
 layout(local_size_x = 8, local_size_y = 8) in;
-layout(constant_id = 0) const int AR_LEVELS = 4;  // M, 2..8; unused bindings repeat the last level
-layout(set = 0, binding = 0, r32f) uniform readonly image2D uSigma;
+// Unused level bindings repeat the last level.
+layout(set = 0, binding = 0, rg32f) uniform readonly image2D uChoice;  // (j, t)
 layout(set = 0, binding = 1, AR_LEVEL_FORMAT) uniform readonly image2D uLevel0;
 layout(set = 0, binding = 2, AR_LEVEL_FORMAT) uniform readonly image2D uLevel1;
 layout(set = 0, binding = 3, AR_LEVEL_FORMAT) uniform readonly image2D uLevel2;
@@ -15,7 +17,6 @@ layout(set = 0, binding = 6, AR_LEVEL_FORMAT) uniform readonly image2D uLevel5;
 layout(set = 0, binding = 7, AR_LEVEL_FORMAT) uniform readonly image2D uLevel6;
 layout(set = 0, binding = 8, AR_LEVEL_FORMAT) uniform readonly image2D uLevel7;
 layout(set = 0, binding = 9, AR_LEVEL_FORMAT) uniform writeonly image2D uOut;
-layout(push_constant) uniform Push { float logScale[8]; } pc;  // log σ_j
 
 vec4 arLevel(int j, ivec2 p) {
   switch (j) {
@@ -33,11 +34,11 @@ vec4 arLevel(int j, ivec2 p) {
 void main() {
   const ivec2 p = ivec2(gl_GlobalInvocationID.xy);
   if (any(greaterThanEqual(p, imageSize(uOut)))) return;
-  const float ls = clamp(log(imageLoad(uSigma, p).x), pc.logScale[0], pc.logScale[AR_LEVELS - 1]);
-  int j = 0;
-  for (int k = 1; k + 1 < AR_LEVELS; ++k) j = (pc.logScale[k] <= ls) ? k : j;
-  const float t = clamp((ls - pc.logScale[j]) / (pc.logScale[j + 1] - pc.logScale[j]), 0.0, 1.0);
-  vec4 v = arLevel(j, p) * (1.0 - t);
+  const vec2 c = imageLoad(uChoice, p).xy;
+  const int j = int(c.x);
+  const float t = c.y;
+  vec4 v = vec4(0.0);
+  if (t < 1.0) v = arLevel(j, p) * (1.0 - t);
   if (t > 0.0) v += arLevel(j + 1, p) * t;
   imageStore(uOut, p, v);
 }

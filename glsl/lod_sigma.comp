@@ -1,4 +1,4 @@
 #version 460
-// σ(p) for the uniform, depth and focus modes; see lod_sigma.glsl.
+// σ(p) alone, for a graph without the LOD blend (σ is still exportable); see lod_sigma.glsl.
 #extension GL_GOOGLE_include_directive : require
 #include "lod_sigma.glsl"

@@ -4,6 +4,9 @@
 
 #include "passes/pyramid_taps.hpp"
 
+static_assert(ar::kLodTile == ar::kFilterBlock && ar::kLodTile == 8,
+              "a block of outputs of the descriptor kernels must lie in one LOD tile (glsl/ar_lod_tiles.glsl)");
+
 namespace ar {
 
 Result<std::unique_ptr<DescriptorChain>> DescriptorChain::create(const VulkanContext& ctx, const DescriptorParams& params) {
@@ -53,6 +56,17 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
   if (!gbuffer.normal.valid() || !gbuffer.curvature.valid())
     return makeError(ErrorCode::InvalidArgument, "DescriptorChain::addTo needs the G-buffer's normal and curvature images");
   DescriptorImages out;
+  // σ(p) and, with the blend on, its tile mask first: every exact scale's kernels read it.
+  auto target = lod_->addTargetSigma(graph, {gbuffer.curvature, sigmaMap});
+  if (!target) return target.error();
+  out.sigma = target->sigma;
+  ImageHandle tiles;
+  if (params_.lod != LodMode::Off) {
+    auto t = lod_->addScaleTiles(graph, target->choice);
+    if (!t) return t.error();
+    tiles = *t;
+    out.lodTiles = tiles;
+  }
   std::vector<PyramidLevelImages> pyramid;
   if (reduce_) {
     std::vector<int> need(static_cast<size_t>(pyramidLevels_), 0);
@@ -63,22 +77,24 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
       }
     pyramid = reduce_->addTo(graph, gbuffer.curvature, gbuffer.normal, requiredPyramidPads(need));
   }
-  for (Level& lv : levels_) {
+  for (size_t j = 0; j < levels_.size(); ++j) {
+    Level& lv = levels_[j];
     DescriptorLevelImages li;
     li.sigma = lv.sigma;
-    const ScaleChannelImages c =
-        lv.pyramid
-            ? lv.pyramid->addTo(graph, {gbuffer.curvature, pyramid[static_cast<size_t>(lv.pyramid->level() - 1)]}).channels
-            : lv.pass->addTo(graph, {gbuffer.curvature, gbuffer.normal}).channels;
+    ScaleChannelImages c;
+    if (lv.pyramid) {
+      c = lv.pyramid->addTo(graph, {gbuffer.curvature, pyramid[static_cast<size_t>(lv.pyramid->level() - 1)]}).channels;
+    } else {
+      auto o = lv.pass->addTo(graph, {gbuffer.curvature, gbuffer.normal, tiles, static_cast<int>(j)});
+      if (!o) return o.error();
+      c = o->channels;
+    }
     li.smoothedCurvature = c.smoothed;
     li.lambda = c.lambda;
     li.L = c.L;
     li.S = c.S;
     out.levels.push_back(li);
   }
-  auto sigma = lod_->addTargetSigma(graph, {gbuffer.curvature, sigmaMap});
-  if (!sigma) return sigma.error();
-  out.sigma = *sigma;
   if (params_.lod == LodMode::Off) {
     const DescriptorLevelImages& only = out.levels.front();
     out.smoothedCurvature = only.smoothedCurvature;
@@ -94,13 +110,13 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
     lambda.push_back(li.lambda);
     L.push_back(li.L);
   }
-  auto bS = lod_->addBlend(graph, "S", out.sigma, S, VK_FORMAT_R32G32_SFLOAT);
+  auto bS = lod_->addBlend(graph, "S", target->choice, S, VK_FORMAT_R32G32_SFLOAT);
   if (!bS) return bS.error();
-  auto bk = lod_->addBlend(graph, "k1s,k2s", out.sigma, k, VK_FORMAT_R32G32_SFLOAT);
+  auto bk = lod_->addBlend(graph, "k1s,k2s", target->choice, k, VK_FORMAT_R32G32_SFLOAT);
   if (!bk) return bk.error();
-  auto bl = lod_->addBlend(graph, "lambda", out.sigma, lambda, VK_FORMAT_R32_SFLOAT);
+  auto bl = lod_->addBlend(graph, "lambda", target->choice, lambda, VK_FORMAT_R32_SFLOAT);
   if (!bl) return bl.error();
-  auto bL = lod_->addBlend(graph, "L", out.sigma, L, VK_FORMAT_R32_SFLOAT);
+  auto bL = lod_->addBlend(graph, "L", target->choice, L, VK_FORMAT_R32_SFLOAT);
   if (!bL) return bL.error();
   out.S = *bS;
   out.smoothedCurvature = *bk;

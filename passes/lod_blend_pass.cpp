@@ -10,7 +10,8 @@ namespace ar {
 namespace {
 constexpr uint32_t kMaxLevels = 8;
 constexpr VkDescriptorType S = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
-constexpr VkDescriptorType kSigmaBindings[] = {S, S, S};
+constexpr VkDescriptorType kSigmaBindings[] = {S, S, S, S};  // curvature, map, σ, choice
+constexpr VkDescriptorType kTilesBindings[] = {S, S};
 constexpr VkDescriptorType kBlendBindings[] = {S, S, S, S, S, S, S, S, S, S};  // σ, 8 levels, out
 }
 
@@ -19,22 +20,30 @@ Result<std::unique_ptr<LodBlendPass>> LodBlendPass::create(const VulkanContext& 
   std::unique_ptr<LodBlendPass> pass(new LodBlendPass());
   pass->params_ = params;
   if (params.lod != LodMode::Off) pass->scales_ = lodScales(params);
+  if (pass->scales_.size() > kMaxLevels)
+    return makeError(ErrorCode::InvalidArgument, "the LOD blend takes at most " + std::to_string(kMaxLevels) + " scales");
   for (uint32_t j = 0; j < kMaxLevels; ++j) {
     const size_t k = std::min<size_t>(j, pass->scales_.empty() ? 0 : pass->scales_.size() - 1);
-    pass->blendPush_.logScale[j] = pass->scales_.empty() ? 0.0f : std::log(pass->scales_[k]);
+    pass->sigmaPush_.logScale[j] = pass->scales_.empty() ? 0.0f : std::log(pass->scales_[k]);
   }
   AR_TRY(pass->setParams(params));
-  // The map variant is the only one with a map binding (passes/lod_sigma.glsl).
-  const char* sigmaShader = params.lod == LodMode::Map ? "lod_sigma_map.comp" : "lod_sigma.comp";
-  auto sk = ComputeKernel::create(ctx, sigmaShader, kSigmaBindings, sizeof(SigmaPush));
+  // The map variant is the only one with a map binding, the Off variant the only one without
+  // the choice (glsl/lod_sigma.glsl).
+  const char* sigmaShader = params.lod == LodMode::Off   ? "lod_sigma.comp"
+                            : params.lod == LodMode::Map ? "lod_sigma_map.comp"
+                                                         : "lod_sigma_choice.comp";
+  const SpecConstant levels[] = {{0, static_cast<uint32_t>(std::max<size_t>(pass->scales_.size(), 2))}};
+  auto sk = ComputeKernel::create(ctx, sigmaShader, kSigmaBindings, sizeof(SigmaPush), levels);
   if (!sk) return sk.error();
   pass->sigmaKernel_ = std::move(*sk);
   if (!pass->scales_.empty()) {
+    auto tk = ComputeKernel::create(ctx, "lod_scale_tiles.comp", kTilesBindings, 0);
+    if (!tk) return tk.error();
+    pass->tilesKernel_ = std::move(*tk);
     // Four blends per graph (S, k̂*, λ, L), shared between the two kernels.
-    const SpecConstant spec[] = {{0, static_cast<uint32_t>(pass->scales_.size())}};
-    auto rg = ComputeKernel::create(ctx, "lod_blend_rg.comp", kBlendBindings, sizeof(BlendPush), spec);
+    auto rg = ComputeKernel::create(ctx, "lod_blend_rg.comp", kBlendBindings, 0);
     if (!rg) return rg.error();
-    auto r = ComputeKernel::create(ctx, "lod_blend_r.comp", kBlendBindings, sizeof(BlendPush), spec);
+    auto r = ComputeKernel::create(ctx, "lod_blend_r.comp", kBlendBindings, 0);
     if (!r) return r.error();
     pass->blendRG_ = std::move(*rg);
     pass->blendR_ = std::move(*r);
@@ -73,19 +82,33 @@ Result<void> LodBlendPass::setParams(const DescriptorParams& p) {
   return {};
 }
 
-Result<ImageHandle> LodBlendPass::addTargetSigma(RenderGraph& graph, const SigmaInputs& in) {
+Result<LodBlendPass::TargetSigma> LodBlendPass::addTargetSigma(RenderGraph& graph, const SigmaInputs& in) {
   if (params_.lod == LodMode::Map && !in.sigmaMap.valid())
     return makeError(ErrorCode::InvalidArgument, "lod = map needs a sigma map image");
-  const ImageHandle sigma = graph.createImage("sigma", {VK_FORMAT_R32_SFLOAT});
+  TargetSigma out;
+  out.sigma = graph.createImage("sigma", {VK_FORMAT_R32_SFLOAT});
   const ImageHandle map = params_.lod == LodMode::Map ? in.sigmaMap : ImageHandle{};
-  const ImageHandle curvature = in.curvature;
-  std::vector<KernelBinding> bindings = {KernelBinding::reads(0, curvature), KernelBinding::writes(2, sigma)};
+  std::vector<KernelBinding> bindings = {KernelBinding::reads(0, in.curvature), KernelBinding::writes(2, out.sigma)};
   if (map.valid()) bindings.push_back(KernelBinding::reads(1, map));
-  addComputePass(graph, "LodSigma", sigmaKernel_, std::move(bindings), {sigma}, &sigmaPush_, sizeof(SigmaPush));
-  return sigma;
+  if (!scales_.empty()) {
+    out.choice = graph.createImage("lodChoice", {VK_FORMAT_R32G32_SFLOAT});
+    bindings.push_back(KernelBinding::writes(3, out.choice));
+  }
+  addComputePass(graph, "LodSigma", sigmaKernel_, std::move(bindings), {out.sigma}, &sigmaPush_, sizeof(SigmaPush));
+  return out;
 }
 
-Result<ImageHandle> LodBlendPass::addBlend(RenderGraph& graph, const std::string& name, ImageHandle sigma,
+Result<ImageHandle> LodBlendPass::addScaleTiles(RenderGraph& graph, ImageHandle choice) {
+  if (scales_.empty() || !choice.valid())
+    return makeError(ErrorCode::InvalidArgument, "LodScaleTiles: the LOD blend is off");
+  const uint32_t w = (graph.width() + kLodTile - 1) / kLodTile, h = (graph.height() + kLodTile - 1) / kLodTile;
+  const ImageHandle tiles = graph.createImage("lodTiles", {VK_FORMAT_R32_SFLOAT, w, h});
+  addComputePass(graph, "LodScaleTiles", tilesKernel_, {KernelBinding::reads(0, choice), KernelBinding::writes(1, tiles)},
+                 {tiles});
+  return tiles;
+}
+
+Result<ImageHandle> LodBlendPass::addBlend(RenderGraph& graph, const std::string& name, ImageHandle choice,
                                            std::span<const ImageHandle> levels, VkFormat format) {
   if (scales_.empty()) return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": the LOD blend is off");
   if (levels.size() != scales_.size())
@@ -95,10 +118,10 @@ Result<ImageHandle> LodBlendPass::addBlend(RenderGraph& graph, const std::string
     return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": levels must be RG32F or R32F");
   ComputeKernel* kernel = format == VK_FORMAT_R32G32_SFLOAT ? &blendRG_ : &blendR_;
   const ImageHandle out = graph.createImage(name, {format});
-  std::vector<KernelBinding> bindings = {KernelBinding::reads(0, sigma), KernelBinding::writes(1 + kMaxLevels, out)};
+  std::vector<KernelBinding> bindings = {KernelBinding::reads(0, choice), KernelBinding::writes(1 + kMaxLevels, out)};
   for (uint32_t j = 0; j < kMaxLevels; ++j)  // unused bindings repeat the last level
     bindings.push_back(KernelBinding::reads(1 + j, levels[std::min<size_t>(j, levels.size() - 1)]));
-  addComputePass(graph, "LodBlend." + name, *kernel, std::move(bindings), {out}, &blendPush_, sizeof(BlendPush));
+  addComputePass(graph, "LodBlend." + name, *kernel, std::move(bindings), {out});
   return out;
 }
 

@@ -2,6 +2,9 @@
 
 #include "passes/compute_pass.hpp"
 
+#include <span>
+#include <vector>
+
 namespace ar {
 
 ScaleChannelImages createScaleChannelImages(RenderGraph& graph, float sigma) {
@@ -17,15 +20,21 @@ Result<std::unique_ptr<ScaleDescriptorPass>> ScaleDescriptorPass::create(const V
   if (!taps) return makeError(ErrorCode::InvalidArgument, "ScaleDescriptorPass needs a Gaussian tap table");
   std::unique_ptr<ScaleDescriptorPass> pass(new ScaleDescriptorPass());
   pass->taps_ = std::move(taps);
+  pass->lodTiles_ = params.lod != LodMode::Off;
   AR_TRY(pass->setParams(params));
   constexpr VkDescriptorType I = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, U = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-  // Binding 2 is the tap table in every filter kernel (AR_TAPS_BINDING).
-  constexpr VkDescriptorType hBindings[] = {I, I, U, I, I};
-  constexpr VkDescriptorType vBindings[] = {I, I, U, I, I, I, I};
+  // Binding 2 is the tap table in every filter kernel (AR_TAPS_BINDING); the last binding of
+  // each is the tile mask, declared by the _tiles variants only.
+  constexpr VkDescriptorType hBindings[] = {I, I, U, I, I, I};
+  constexpr VkDescriptorType vBindings[] = {I, I, U, I, I, I, I, I};
+  const std::span<const VkDescriptorType> hb(hBindings, pass->lodTiles_ ? 6 : 5);
+  const std::span<const VkDescriptorType> vb(vBindings, pass->lodTiles_ ? 8 : 7);
   const SpecConstant spec[] = {pass->taps_->radiusConstant()};
-  auto h = ComputeKernel::create(ctx, "descriptor_horizontal.comp", hBindings, sizeof(HorizontalPush), spec);
+  auto h = ComputeKernel::create(ctx, pass->lodTiles_ ? "descriptor_horizontal_tiles.comp" : "descriptor_horizontal.comp",
+                                 hb, sizeof(HorizontalPush), spec);
   if (!h) return h.error();
-  auto v = ComputeKernel::create(ctx, "descriptor_vertical.comp", vBindings, sizeof(VerticalPush), spec);
+  auto v = ComputeKernel::create(ctx, pass->lodTiles_ ? "descriptor_vertical_tiles.comp" : "descriptor_vertical.comp", vb,
+                                 sizeof(VerticalPush), spec);
   if (!v) return v.error();
   pass->horizontal_ = std::move(*h);
   pass->vertical_ = std::move(*v);
@@ -41,8 +50,12 @@ Result<void> ScaleDescriptorPass::setParams(const DescriptorParams& params) {
   return {};
 }
 
-ScaleDescriptorPass::Outputs ScaleDescriptorPass::addTo(RenderGraph& graph, const Inputs& in) {
+Result<ScaleDescriptorPass::Outputs> ScaleDescriptorPass::addTo(RenderGraph& graph, const Inputs& in) {
   const float s = sigma();
+  if (lodTiles_ && !in.lodTiles.valid())
+    return makeError(ErrorCode::InvalidArgument, scaledName("DescriptorH", s) + ": the LOD blend is on but no tile mask was given");
+  hpush_.level = in.lodLevel;
+  vpush_.level = in.lodLevel;
   Outputs out;
   out.smoothH = graph.createImage(scaledName("CurvatureSmoothH", s), {VK_FORMAT_R32G32B32A32_SFLOAT});
   out.gradientH = graph.createImage(scaledName("NormalGradientH", s), {VK_FORMAT_R32G32B32A32_SFLOAT});
@@ -50,15 +63,21 @@ ScaleDescriptorPass::Outputs ScaleDescriptorPass::addTo(RenderGraph& graph, cons
   const ScaleChannelImages& c = out.channels;
   const VkBuffer taps = taps_->buffer();
   constexpr uint32_t block = kFilterBlock;
-  addComputePass(graph, scaledName("DescriptorH", s), horizontal_,
-                 {KernelBinding::reads(0, in.curvature), KernelBinding::reads(1, in.normal), KernelBinding::uniform(2, taps),
-                  KernelBinding::writes(3, out.smoothH), KernelBinding::writes(4, out.gradientH)},
-                 {out.smoothH, block, 1}, &hpush_, sizeof(HorizontalPush));
-  addComputePass(graph, scaledName("DescriptorV", s), vertical_,
-                 {KernelBinding::reads(0, out.smoothH), KernelBinding::reads(1, out.gradientH),
-                  KernelBinding::uniform(2, taps), KernelBinding::writes(3, c.smoothed),
-                  KernelBinding::writes(4, c.lambda), KernelBinding::writes(5, c.L), KernelBinding::writes(6, c.S)},
-                 {c.S, 1, block}, &vpush_, sizeof(VerticalPush));
+  std::vector<KernelBinding> hb = {KernelBinding::reads(0, in.curvature), KernelBinding::reads(1, in.normal),
+                                   KernelBinding::uniform(2, taps), KernelBinding::writes(3, out.smoothH),
+                                   KernelBinding::writes(4, out.gradientH)};
+  std::vector<KernelBinding> vb = {KernelBinding::reads(0, out.smoothH), KernelBinding::reads(1, out.gradientH),
+                                   KernelBinding::uniform(2, taps),       KernelBinding::writes(3, c.smoothed),
+                                   KernelBinding::writes(4, c.lambda),    KernelBinding::writes(5, c.L),
+                                   KernelBinding::writes(6, c.S)};
+  if (lodTiles_) {
+    hb.push_back(KernelBinding::reads(5, in.lodTiles));
+    vb.push_back(KernelBinding::reads(7, in.lodTiles));
+  }
+  addComputePass(graph, scaledName("DescriptorH", s), horizontal_, std::move(hb), {out.smoothH, block, 1}, &hpush_,
+                 sizeof(HorizontalPush));
+  addComputePass(graph, scaledName("DescriptorV", s), vertical_, std::move(vb), {c.S, 1, block}, &vpush_,
+                 sizeof(VerticalPush));
   return out;
 }
 

@@ -13,7 +13,13 @@
 /// double reference), in the same order, so the outputs are theirs bit for bit; the fusion
 /// saves two dispatches and the k̂* store and reload (docs/PERFORMANCE.md has the figures).
 /// σ is fixed at creation; α, B, γ, αL, β and ε are record-time parameters.
+/// With the LOD blend on (params.lod ≠ Off at creation) both kernels read the blend's tile
+/// mask (LodBlendPass::addScaleTiles) and skip what no blend reads at this scale's level:
+/// DescriptorV the 8×8 tiles whose bit is clear, DescriptorH the rows no kept vertical output
+/// reaches. Those pixels of the four channels stay unwritten, which is what lets 4 LOD scales
+/// cost about what the pixels of each scale cost; the blended results are unchanged to the bit.
 
+#include <cstdint>
 #include <memory>
 
 #include "engine/descriptor/params.hpp"
@@ -38,6 +44,8 @@ public:
   struct Inputs {
     ImageHandle curvature;  ///< RGBA32F (k1, k2, depth, m), G-buffer
     ImageHandle normal;     ///< RGBA32F (n.x, n.y, n.z, m), G-buffer
+    ImageHandle lodTiles;   ///< the LOD blend's tile mask; required with the blend on, ignored otherwise
+    int lodLevel = 0;       ///< this scale's index j among the blend's levels
   };
   struct Outputs {
     ImageHandle smoothH;    ///< RGBA32F, the smoothing's horizontal half
@@ -51,8 +59,9 @@ public:
                                                              const DescriptorParams& params);
 
   /// Declares both passes; their callbacks read this object's push constants at every
-  /// recording, so it must outlive the compiled graph.
-  Outputs addTo(RenderGraph& graph, const Inputs& inputs);
+  /// recording, so it must outlive the compiled graph. InvalidArgument without the tile mask
+  /// when the blend is on.
+  Result<Outputs> addTo(RenderGraph& graph, const Inputs& inputs);
 
   /// Takes α, B, γ, αL, β and ε for the next recordings (validated first; nothing changes on failure).
   Result<void> setParams(const DescriptorParams& params);
@@ -62,16 +71,19 @@ public:
 private:
   struct HorizontalPush {
     float kOverAlpha;  // K/α
+    int32_t level;     // LOD level j (tile mask bit)
   };
   struct VerticalPush {
     float lambdaScale;  // σ^(2γ)·K/αL
     float expBeta;      // exp(β)
     float epsilon;      // ε
+    int32_t level;      // LOD level j (tile mask bit)
   };
   ScaleDescriptorPass() = default;
 
   std::shared_ptr<const GaussianTaps> taps_;
   ComputeKernel horizontal_, vertical_;
+  bool lodTiles_ = false;
   HorizontalPush hpush_{};
   VerticalPush vpush_{};
 };

@@ -578,6 +578,101 @@ TEST_F(GpuTest, LodBlendMatchesReferenceInEveryMode) {
   }
 }
 
+// The levels the blend reads at σ (SPEC section 8, in double): bit j for a non-zero weight on
+// S_j, read at log σ shifted by `shift` (the tolerance of the float computation on the device).
+uint32_t blendReadBits(const std::vector<double>& scales, double sigma, double shift) {
+  const size_t m = scales.size();
+  const double ls = std::clamp(std::log(sigma) + shift, std::log(scales.front()), std::log(scales.back()));
+  size_t j = 0;
+  for (size_t k = 1; k + 1 < m; ++k)
+    if (std::log(scales[k]) <= ls) j = k;
+  const double t = std::clamp((ls - std::log(scales[j])) / (std::log(scales[j + 1]) - std::log(scales[j])), 0.0, 1.0);
+  uint32_t bits = 0;
+  if (t < 1.0) bits |= 1u << j;
+  if (t > 0.0) bits |= 1u << (j + 1);
+  return bits;
+}
+
+// With the blend on, a scale's descriptor kernels skip the 8×8 tiles no blend reads at that
+// scale (LodScaleTiles). Checked here: the mask against the levels SPEC section 8 reads at
+// each pixel's σ (every level with a weight is in it; nothing beyond what a 1e-5 shift of
+// log σ could read), every pixel of a masked-out tile of S_j still holds the poison (the work
+// was skipped), every pixel of a kept tile is written, and the blended channels against the
+// double reference, which the poison in skipped tiles would fail if a blend read it.
+TEST_F(GpuTest, LodTilesSkipTheScalesNoBlendReads) {
+  const uint32_t seed = test::freshSeed();
+  SCOPED_TRACE(test::seedTrace(seed));
+  const int W = 76, H = 58;  // 10 × 8 tiles, the last column and row partial
+  const ref::GBuffer gb = freshGBuffer(W, H, seed);
+  DescriptorParams p = testParams();
+  p.lod = LodMode::Focus;
+  p.focusX = 9.0f;
+  p.focusY = 12.0f;
+  p.focusRadius = 45.0f;
+  auto run = buildChain(ctx(), gb, p, nullptr, true);
+  AR_ASSERT_OK(run);
+  const std::vector<double> scales = ref::lodScales(p);
+  const size_t M = scales.size();
+  for (int mode = 0; mode < 2; ++mode) {
+    SCOPED_TRACE(mode == 0 ? "focus" : "uniform, between the second and third scale");
+    if (mode == 1) {
+      p.lod = LodMode::Uniform;
+      p.sigma = 3.0f;
+      AR_ASSERT_OK(run->chain->setParams(p));
+    }
+    auto o = recordAndRead(ctx(), *run);
+    AR_ASSERT_OK(o);
+    checkLod(*o, gb, p, nullptr);
+    auto tiles = readOutput(*run->graph, run->images.lodTiles);
+    AR_ASSERT_OK(tiles);
+    std::vector<std::vector<float>> levelS;
+    for (const DescriptorLevelImages& li : run->images.levels) {
+      auto r = readOutput(*run->graph, li.S);
+      AR_ASSERT_OK(r);
+      levelS.push_back(std::move(*r));
+    }
+    const int TW = (W + 7) / 8, TH = (H + 7) / 8;
+    ASSERT_EQ(tiles->size(), size_t(TW * TH));
+    std::vector<int> kept(M, 0), skipped(M, 0);
+    for (int ty = 0; ty < TH; ++ty)
+      for (int tx = 0; tx < TW; ++tx) {
+        const float stored = (*tiles)[size_t(ty * TW + tx)];
+        ASSERT_TRUE(stored >= 0.0f && stored < 256.0f && stored == std::floor(stored)) << stored;
+        const uint32_t bits = static_cast<uint32_t>(stored);
+        uint32_t must = 0, may = 0;
+        for (int y = ty * 8; y < std::min(H, ty * 8 + 8); ++y)
+          for (int x = tx * 8; x < std::min(W, tx * 8 + 8); ++x) {
+            const double sigma = o->sigma[size_t(y * W + x)];
+            must |= blendReadBits(scales, sigma, 0.0);
+            may |= blendReadBits(scales, sigma, -1e-5) | blendReadBits(scales, sigma, 1e-5) | must;
+          }
+        EXPECT_EQ(bits & must, must) << "tile " << tx << "," << ty << ": mask " << bits << " lacks a level SPEC reads (" << must << ")";
+        EXPECT_EQ(bits & ~may, 0u) << "tile " << tx << "," << ty << ": mask " << bits << " asks for more than " << may;
+        for (size_t j = 0; j < M; ++j) {
+          const bool on = (bits >> j) & 1u;
+          (on ? kept : skipped)[j]++;
+          for (int y = ty * 8; y < std::min(H, ty * 8 + 8); ++y)
+            for (int x = tx * 8; x < std::min(W, tx * 8 + 8); ++x)
+              for (int c = 0; c < 2; ++c) {
+                const float v = levelS[j][size_t(2 * (y * W + x) + c)];
+                if (on) ASSERT_TRUE(std::isfinite(v)) << "level " << j << " pixel " << x << "," << y << ": kept but unwritten";
+                else ASSERT_TRUE(std::isnan(v)) << "level " << j << " pixel " << x << "," << y << ": skipped but written";
+              }
+        }
+      }
+    for (size_t j = 0; j < M; ++j) std::printf("level %zu (sigma %g): %d tiles kept, %d skipped\n", j, scales[j], kept[j], skipped[j]);
+    if (mode == 0) {
+      for (size_t j = 0; j < M; ++j) {
+        EXPECT_GT(kept[j], 0) << "level " << j;
+        EXPECT_GT(skipped[j], 0) << "level " << j << ": the focus setup must leave tiles out at every scale";
+      }
+    } else {
+      EXPECT_EQ(kept[0] + kept[3], 0) << "at sigma 3 only the scales 2 and 4 are read";
+      EXPECT_EQ(skipped[1] + skipped[2], 0);
+    }
+  }
+}
+
 // --- Parameters ---------------------------------------------------------------------------------
 
 TEST_F(GpuTest, SetParamsChangesTheNextRecordingAndRefusesWhatNeedsANewGraph) {

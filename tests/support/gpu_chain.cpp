@@ -17,7 +17,7 @@ Result<std::vector<float>> readOutput(const CompiledGraph& cg, ImageHandle h) {
 }
 
 Result<ChainRun> buildChain(const VulkanContext& ctx, const ref::GBuffer& gb, const DescriptorParams& p,
-                            const ref::ImageD* sigmaMap) {
+                            const ref::ImageD* sigmaMap, bool exportLevels) {
   ChainRun run;
   auto chain = DescriptorChain::create(ctx, p);
   if (!chain) return chain.error();
@@ -38,6 +38,10 @@ Result<ChainRun> buildChain(const VulkanContext& ctx, const ref::GBuffer& gb, co
   if (!images) return images.error();
   run.images = *images;
   for (ImageHandle h : {images->smoothedCurvature, images->lambda, images->L, images->S, images->sigma}) g.markOutput(h);
+  if (exportLevels) {
+    for (const DescriptorLevelImages& li : images->levels) g.markOutput(li.S);
+    if (images->lodTiles.valid()) g.markOutput(images->lodTiles);
+  }
   auto cg = CompiledGraph::compile(ctx, std::move(g), kPoison);
   if (!cg) return cg.error();
   run.graph = std::move(*cg);

@@ -35,9 +35,10 @@ struct ChainOutputs {
 };
 
 /// Builds and compiles the chain of `p` on `gb` (poisoned) with k̂*, λ, L, S and σ exported;
-/// `sigmaMap` (one channel, gb's size) is required with LodMode::Map.
+/// `sigmaMap` (one channel, gb's size) is required with LodMode::Map. `exportLevels` also
+/// exports every scale's S and, with LOD, the blend's tile mask (read them with readOutput).
 Result<ChainRun> buildChain(const VulkanContext& ctx, const ref::GBuffer& gb, const DescriptorParams& p,
-                            const ref::ImageD* sigmaMap = nullptr);
+                            const ref::ImageD* sigmaMap = nullptr, bool exportLevels = false);
 
 /// Records the chain once, waits, and reads every exported channel back.
 Result<ChainOutputs> recordAndRead(const VulkanContext& ctx, ChainRun& run);

@@ -1,0 +1,75 @@
+// DescriptorV (ScaleDescriptorPass): the vertical halves of every filter of one scale and everything per
+// pixel after them (SPEC sections 5–7) in one kernel: from the two horizontal intermediates of
+// descriptor_horizontal.glsl it filters AR_BLOCK outputs along y and writes, from registers,
+//   k̂* RG32F   (Σ m·k̂i·g) / (Σ m·g) where m(p) = 1 and the denominator > 1e−6, else 0;
+//   λ  R32F    the largest eigenvalue of the Di Zenzo tensor of the four derivatives;
+//   L  R32F    E_β(S_αL(σ^(2γ)·λ));
+//   S  RG32F   combine(k̂*, L).
+// Same sums in the same order and the same helpers (ar_common.glsl) as curvature_smooth_v.comp
+// and normal_gradient_v_fused.comp, so the results are theirs bit for bit.
+// With AR_LOD_TILES (the LOD blend on) an invocation whose block lies in a tile that no blend
+// reads at this level returns at once, writing nothing (the tile mask at binding 7).
+#define AR_TAPS_BINDING 2
+#include "ar_common.glsl"
+#include "ar_gaussian.glsl"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(set = 0, binding = 0, rgba32f) uniform readonly image2D uSmoothH;
+layout(set = 0, binding = 1, rgba32f) uniform readonly image2D uGradientH;
+layout(set = 0, binding = 3, rg32f) uniform writeonly image2D uSmoothed;
+layout(set = 0, binding = 4, r32f) uniform writeonly image2D uLambda;
+layout(set = 0, binding = 5, r32f) uniform writeonly image2D uL;
+layout(set = 0, binding = 6, rg32f) uniform writeonly image2D uS;
+#ifdef AR_LOD_TILES
+layout(set = 0, binding = 7, r32f) uniform readonly image2D uTiles;
+#endif
+#include "ar_lod_tiles.glsl"
+layout(push_constant) uniform Push {
+  float lambdaScale;  // σ^(2γ)·K/αL
+  float expBeta;      // exp(β)
+  float epsilon;      // ε
+  int level;          // the LOD level j of this scale (AR_LOD_TILES only)
+} pc;
+
+void main() {
+  const ivec2 size = imageSize(uSmoothH);
+  const int x = int(gl_GlobalInvocationID.x);
+  const int y0 = int(gl_GlobalInvocationID.y) * AR_BLOCK;
+  if (x >= size.x || y0 >= size.y) return;
+#ifdef AR_LOD_TILES
+  if (!arTileNeedsLevel(ivec2(x, y0) / AR_LOD_TILE, pc.level)) return;
+#endif
+  vec3 smooth_[AR_BLOCK];
+  float centre[AR_BLOCK];
+  vec4 grad[AR_BLOCK];
+  [[unroll]] for (int o = 0; o < AR_BLOCK; ++o) {
+    smooth_[o] = vec3(0.0);
+    centre[o] = 0.0;
+    grad[o] = vec4(0.0);
+  }
+  for (int i = 0; i < AR_SPAN; ++i) {
+    const ivec2 p = ivec2(x, clamp(y0 - AR_RADIUS + i, 0, size.y - 1));
+    const vec4 s = imageLoad(uSmoothH, p);
+    const vec4 v = imageLoad(uGradientH, p);
+    float g[AR_BLOCK], d[AR_BLOCK];
+    arSmoothingTaps(i, g);
+    arDerivativeTaps(i, d);
+    [[unroll]] for (int o = 0; o < AR_BLOCK; ++o) {
+      smooth_[o] += s.xyz * g[o];
+      centre[o] = (i == AR_RADIUS + o) ? s.w : centre[o];
+      grad[o] += v * vec4(g[o], d[o], g[o], d[o]);
+    }
+  }
+  [[unroll]] for (int o = 0; o < AR_BLOCK; ++o) {
+    const ivec2 p = ivec2(x, y0 + o);
+    if (p.y >= size.y) break;
+    const float den = smooth_[o].z;
+    const vec2 k = arCovered(centre[o]) && den > 1e-6 ? smooth_[o].xy / den : vec2(0.0);
+    const float lambda = arDiZenzoLambda(grad[o]);
+    const float L = arCurvedness(lambda, pc.lambdaScale, pc.expBeta);
+    imageStore(uSmoothed, p, vec4(k, 0.0, 0.0));
+    imageStore(uLambda, p, vec4(lambda));
+    imageStore(uL, p, vec4(L));
+    imageStore(uS, p, vec4(arCombine(k, L, pc.epsilon), 0.0, 0.0));
+  }
+}
