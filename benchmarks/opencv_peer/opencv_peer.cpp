@@ -50,6 +50,77 @@ float smoothstepf(float e0, float e1, float x) {
   return t * t * (3.0f - 2.0f * t);
 }
 
+// The per-pixel loops live in functions whose output rows are __restrict parameters (GCC
+// honours restrict on parameters): with several input and output rows GCC 12 needs more
+// runtime alias checks than it versions a loop for (vect-max-version-for-alias-checks = 10)
+// and otherwise leaves the loop scalar, which made the tail of a scale cost as much as its
+// seven filters. They are kept out of line (one call per row): inlined into the row loop,
+// GCC 12 drops what the restrict parameters told it and tailRow is scalar again.
+
+// Section 5's normalization inputs besides the S_α planes: m, a1 = m·n.x, a2 = m·n.y,
+// background pixels exact zeros.
+[[gnu::noinline]] void maskRow(int w, const float* m, const float* nx, const float* ny, float* __restrict p2, float* __restrict p3,
+             float* __restrict p4) {
+  for (int x = 0; x < w; ++x) {
+    const float mm = m[x];
+    const bool covered = mm > 0.5f;
+    p2[x] = keepIf(covered, mm);
+    p3[x] = keepIf(covered, mm * nx[x]);
+    p4[x] = keepIf(covered, mm * ny[x]);
+  }
+}
+
+// The constants of sections 6–7.
+struct TailConstants {
+  float expBeta, denMin, eps;
+};
+
+// L = E_β(S_αL(λ_n)), k̂* by mask normalization, q = L'/κ (S = k̂*·q).
+inline void tailPixel(const float* __restrict ex, const float* __restrict m, const float* __restrict den,
+                      const float* __restrict n1, const float* __restrict n2, const TailConstants& c, int x, float& k1s,
+                      float& k2s, float& L, float& q) {
+  const float L0 = (1.0f - ex[x]) / (1.0f + ex[x]);
+  L = L0 / (c.expBeta * (1.0f - L0) + L0);
+  const bool ok = (m[x] > 0.5f) & (den[x] > c.denMin);
+  const float inv = 1.0f / den[x];
+  k1s = keepIf(ok, n1[x] * inv);
+  k2s = keepIf(ok, n2[x] * inv);
+  const float kappa = std::sqrt(k1s * k1s + k2s * k2s);
+  const float t = min1(kappa / c.eps);  // kappa >= 0, eps > 0: no lower clamp needed
+  const float Lp = kappa + t * t * (3.0f - 2.0f * t) * (L - kappa);
+  q = keepIf(kappa > 0.0f, Lp / kappa);
+}
+
+[[gnu::noinline]] void tailRow(const float* __restrict ex, const float* __restrict m, const float* __restrict den,
+             const float* __restrict n1, const float* __restrict n2, const TailConstants c, int w,
+             float* __restrict k1sRow, float* __restrict k2sRow, float* __restrict LRow, float* __restrict Sx,
+             float* __restrict Sy) {
+  for (int x = 0; x < w; ++x) {
+    float k1s, k2s, L, q;
+    tailPixel(ex, m, den, n1, n2, c, x, k1s, k2s, L, q);
+    k1sRow[x] = k1s;
+    k2sRow[x] = k2s;
+    LRow[x] = L;
+    Sx[x] = k1s * q;
+    Sy[x] = k2s * q;
+  }
+}
+
+// With LOD: S accumulated with this scale's blend weight (1 − t where j = self, t where
+// j + 1 = self).
+[[gnu::noinline]] void tailRowBlend(const float* __restrict ex, const float* __restrict m, const float* __restrict den,
+                  const float* __restrict n1, const float* __restrict n2, const TailConstants c, int w,
+                  const float* __restrict jIndex, const float* __restrict tBlend, float self, float* __restrict Sx,
+                  float* __restrict Sy) {
+  for (int x = 0; x < w; ++x) {
+    float k1s, k2s, L, q;
+    tailPixel(ex, m, den, n1, n2, c, x, k1s, k2s, L, q);
+    const float wgt = keepIf(jIndex[x] == self, 1.0f - tBlend[x]) + keepIf(jIndex[x] + 1.0f == self, tBlend[x]);
+    Sx[x] += wgt * k1s * q;
+    Sy[x] += wgt * k2s * q;
+  }
+}
+
 } // namespace
 
 Result<OpenCvPeer> OpenCvPeer::create(const DescriptorParams& params, const PeerOptions& options) {
@@ -173,15 +244,7 @@ void OpenCvPeer::prepareRows(const PeerGBuffer& in, PeerOutput& out, int y0, int
         p[x] = keepIf(m[x] > 0.5f, m[x] * t);
       }
     }
-    // Unconditional arithmetic then selects, so that the loop vectorizes.
-    for (int x = 0; x < w; ++x) {
-      const float mm = m[x];
-      const bool covered = mm > 0.5f;
-      const float a1 = mm * nx[x], a2 = mm * ny[x];
-      p2[x] = keepIf(covered, mm);
-      p3[x] = keepIf(covered, a1);
-      p4[x] = keepIf(covered, a2);
-    }
+    maskRow(w, m, nx, ny, p2, p3, p4);
     if (!lod) continue;
 
     // σ(p) (section 8), clamped to the scale range, as (j, t) with
@@ -273,47 +336,14 @@ void OpenCvPeer::scaleRows(size_t scaleIndex, PeerOutput& out, int y0, int y1, S
       }
       cv::hal::exp32f(arg, ex, w);
 
-      // Pass 2: L = E_β(S_αL(λ_n)), k̂* by mask normalization, S = D·L'.
-      float* Sx = out.Sx.ptr<float>(y);
-      float* Sy = out.Sy.ptr<float>(y);
-      float* k1sRow = lod ? nullptr : out.k1s.ptr<float>(y);
-      float* k2sRow = lod ? nullptr : out.k2s.ptr<float>(y);
-      float* LRow = lod ? nullptr : out.L.ptr<float>(y);
-      const float* jIndex = lod ? lodIndex_.ptr<float>(y) : nullptr;
-      const float* tBlend = lod ? lodT_.ptr<float>(y) : nullptr;
-      // The same per-pixel formulas in both branches; the branch is hoisted out of the loops
-      // (and every value computed unconditionally, then selected) so that they vectorize.
-      auto pixel = [&](int x, float& k1s, float& k2s, float& L, float& q) {
-        const float L0 = (1.0f - ex[x]) / (1.0f + ex[x]);
-        L = L0 / (expBeta * (1.0f - L0) + L0);
-        const bool ok = (m[x] > 0.5f) & (den[x] > denMin);
-        const float inv = 1.0f / den[x];
-        k1s = keepIf(ok, n1[x] * inv);
-        k2s = keepIf(ok, n2[x] * inv);
-        const float kappa = std::sqrt(k1s * k1s + k2s * k2s);
-        const float t = min1(kappa / eps);  // kappa >= 0, eps > 0: no lower clamp needed
-        const float Lp = kappa + t * t * (3.0f - 2.0f * t) * (L - kappa);
-        q = keepIf(kappa > 0.0f, Lp / kappa);
-      };
-      if (!lod) {
-        for (int x = 0; x < w; ++x) {
-          float k1s, k2s, L, q;
-          pixel(x, k1s, k2s, L, q);
-          k1sRow[x] = k1s;
-          k2sRow[x] = k2s;
-          LRow[x] = L;
-          Sx[x] = k1s * q;
-          Sy[x] = k2s * q;
-        }
-      } else {
-        for (int x = 0; x < w; ++x) {
-          float k1s, k2s, L, q;
-          pixel(x, k1s, k2s, L, q);
-          const float wgt = keepIf(jIndex[x] == self, 1.0f - tBlend[x]) + keepIf(jIndex[x] + 1.0f == self, tBlend[x]);
-          Sx[x] += wgt * k1s * q;
-          Sy[x] += wgt * k2s * q;
-        }
-      }
+      // Pass 2: L, k̂*, S (tailRow).
+      const TailConstants tc{expBeta, denMin, eps};
+      if (!lod)
+        tailRow(ex, m, den, n1, n2, tc, w, out.k1s.ptr<float>(y), out.k2s.ptr<float>(y), out.L.ptr<float>(y),
+                out.Sx.ptr<float>(y), out.Sy.ptr<float>(y));
+      else
+        tailRowBlend(ex, m, den, n1, n2, tc, w, lodIndex_.ptr<float>(y), lodT_.ptr<float>(y), self,
+                     out.Sx.ptr<float>(y), out.Sy.ptr<float>(y));
     }
   }
 }
