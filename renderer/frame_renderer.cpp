@@ -80,6 +80,7 @@ struct FrameRenderer::Impl {
   };
   std::vector<Export> exports;
   std::vector<std::pair<Style, ImageHandle>> styleOutputs;
+  ReadbackStaging staging;  // kept across frames (see ReadbackStaging)
 };
 
 FrameRenderer::~FrameRenderer() {
@@ -268,31 +269,48 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
   for (const auto& p : out.timings) out.gpuMilliseconds += p.milliseconds;
 
   const size_t pixels = static_cast<size_t>(out.width) * out.height;
-  std::map<uint32_t, std::vector<float>> cache;
-  auto fetch = [&](ImageHandle h) -> Result<const std::vector<float>*> {
-    auto it = cache.find(h.index);
-    if (it != cache.end()) return &it->second;
-    auto data = readbackImageFloat(ctx, graph_->image(h), graph_->format(h), out.width, out.height,
-                                   externalStateOf(Access::TransferRead));
-    if (!data) return data.error();
-    return &(cache[h.index] = std::move(*data));
+  // Each image once, its channels and style picture split straight out of the mapped staging
+  // memory, in the order of the exports.
+  Impl& im = *impl_;
+  out.channels.resize(im.exports.size());
+  for (size_t i = 0; i < im.exports.size(); ++i) out.channels[i].name = im.exports[i].channel;
+  std::vector<uint32_t> done;
+  auto readImage = [&](ImageHandle h) -> Result<void> {
+    if (std::find(done.begin(), done.end(), h.index) != done.end()) return {};
+    done.push_back(h.index);
+    const VkFormat format = graph_->format(h);
+    const uint32_t comps = formatChannels(format);
+    return im.staging.read(ctx, graph_->image(h), format, out.width, out.height, externalStateOf(Access::TransferRead),
+                           [&](const void* p, size_t bytes) {
+                             const float* src = static_cast<const float*>(p);
+                             (void)bytes;  // pixels · comps floats, as imageBytes computed it
+                             for (size_t i = 0; i < im.exports.size(); ++i) {
+                               const auto& e = im.exports[i];
+                               if (e.image.index != h.index) continue;
+                               std::vector<float>& d = out.channels[i].data;
+                               d.resize(pixels);
+                               for (size_t k = 0; k < pixels; ++k) d[k] = src[k * comps + e.component];
+                             }
+                             for (const auto& [style, sh] : im.styleOutputs) {
+                               if (sh.index != h.index) continue;
+                               Image img = Image::filled(out.width, out.height, 3);
+                               for (size_t k = 0; k < pixels; ++k)
+                                 for (uint32_t c = 0; c < 3; ++c) img.pixels[k * 3 + c] = src[k * comps + c];
+                               out.styles.emplace_back(style, std::move(img));
+                             }
+                           });
   };
-  for (const auto& e : impl_->exports) {
-    auto data = fetch(e.image);
-    if (!data) return data.error();
-    const uint32_t comps = formatChannels(graph_->format(e.image));
-    ExrChannel ch{e.channel, std::vector<float>(pixels)};
-    for (size_t i = 0; i < pixels; ++i) ch.data[i] = (**data)[i * comps + e.component];
-    out.channels.push_back(std::move(ch));
-  }
-  for (const auto& [style, h] : impl_->styleOutputs) {
-    auto data = fetch(h);
-    if (!data) return data.error();
-    Image img = Image::filled(out.width, out.height, 3);
-    for (size_t i = 0; i < pixels; ++i)
-      for (uint32_t c = 0; c < 3; ++c) img.pixels[i * 3 + c] = (**data)[i * 4 + c];
-    out.styles.emplace_back(style, std::move(img));
-  }
+  for (const auto& e : im.exports) AR_TRY(readImage(e.image));
+  for (const auto& so : im.styleOutputs) AR_TRY(readImage(so.second));
+  // Styles in the order of styleOutputs, whatever order their images were read in.
+  std::vector<std::pair<Style, Image>> ordered;
+  for (const auto& so : im.styleOutputs)
+    for (auto& st : out.styles)
+      if (st.first == so.first && st.second.width != 0) {
+        ordered.emplace_back(st.first, std::move(st.second));
+        break;
+      }
+  out.styles = std::move(ordered);
   for (const auto& ch : out.channels)
     for (float v : ch.data)
       if (!std::isfinite(v))

@@ -74,14 +74,11 @@ Result<void> uploadImage(const VulkanContext& ctx, VkImage image, VkFormat forma
 }
 
 namespace {
-// Copies the image into a fresh staging buffer, waits, and hands the mapped bytes to `take`
-// (which copies them out once, into whatever element type the caller wants).
-Result<void> readbackImageInto(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t w, uint32_t h,
-                               const ExternalState& state, const std::function<void(const void*, size_t)>& take) {
-  auto need = imageBytes(format, w, h);
-  if (!need) return need.error();
-  auto staging = Buffer::create(ctx, *need, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::Readback);
-  if (!staging) return staging.error();
+// Copies the image into `staging` (at least the image's size), waits, and hands the mapped
+// bytes to `take` (which copies them out once, into whatever element type the caller wants).
+Result<void> readbackImageVia(const VulkanContext& ctx, const Buffer& staging, VkImage image, uint32_t w, uint32_t h,
+                              size_t bytes, const ExternalState& state,
+                              const std::function<void(const void*, size_t)>& take) {
   auto r = ctx.submitAndWait([&](VkCommandBuffer cmd) {
     barrier(ctx, cmd, imageBarrier(image, state.stages ? state.stages : VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT,
                                    state.access ? state.access : VK_ACCESS_2_MEMORY_WRITE_BIT, state.layout,
@@ -90,14 +87,14 @@ Result<void> readbackImageInto(const VulkanContext& ctx, VkImage image, VkFormat
     VkBufferImageCopy copy{};
     copy.imageSubresource = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1};
     copy.imageExtent = {w, h, 1};
-    ctx.vk().vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, staging->handle(), 1, &copy);
+    ctx.vk().vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, staging.handle(), 1, &copy);
     VkBufferMemoryBarrier2 hb{VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER_2};
     hb.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
     hb.srcAccessMask = VK_ACCESS_2_TRANSFER_WRITE_BIT;
     hb.dstStageMask = VK_PIPELINE_STAGE_2_HOST_BIT;
     hb.dstAccessMask = VK_ACCESS_2_HOST_READ_BIT;
     hb.srcQueueFamilyIndex = hb.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    hb.buffer = staging->handle();
+    hb.buffer = staging.handle();
     hb.size = VK_WHOLE_SIZE;
     const VkImageMemoryBarrier2 back = imageBarrier(image, VK_PIPELINE_STAGE_2_COPY_BIT, 0, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                                                     VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT, 0, state.layout);
@@ -109,11 +106,34 @@ Result<void> readbackImageInto(const VulkanContext& ctx, VkImage image, VkFormat
     ctx.vk().vkCmdPipelineBarrier2(cmd, &dep);
   });
   if (!r) return r.error();
-  staging->invalidate();
-  take(staging->mapped(), size_t(*need));
+  staging.invalidate();
+  take(staging.mapped(), bytes);
   return {};
 }
+
+// The same through a staging buffer of its own.
+Result<void> readbackImageInto(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t w, uint32_t h,
+                               const ExternalState& state, const std::function<void(const void*, size_t)>& take) {
+  auto need = imageBytes(format, w, h);
+  if (!need) return need.error();
+  auto staging = Buffer::create(ctx, *need, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::Readback);
+  if (!staging) return staging.error();
+  return readbackImageVia(ctx, *staging, image, w, h, size_t(*need), state, take);
+}
 } // namespace
+
+Result<void> ReadbackStaging::read(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t w, uint32_t h,
+                                   const ExternalState& state, const std::function<void(const void*, size_t)>& take) {
+  auto need = imageBytes(format, w, h);
+  if (!need) return need.error();
+  if (!buffer_.handle() || buffer_.size() < *need) {
+    buffer_.reset();
+    auto b = Buffer::create(ctx, *need, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::Readback);
+    if (!b) return b.error();
+    buffer_ = std::move(*b);
+  }
+  return readbackImageVia(ctx, buffer_, image, w, h, size_t(*need), state, take);
+}
 
 Result<std::vector<uint8_t>> readbackImage(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t w,
                                            uint32_t h, const ExternalState& state) {

@@ -4,6 +4,7 @@
 /// queue (standalone runner), so they are never used inside a render graph recording.
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "engine/graph/access.hpp"
@@ -24,6 +25,21 @@ Result<std::vector<uint8_t>> readbackImage(const VulkanContext& ctx, VkImage ima
 /// Reads the first `bytes` of a buffer that commands submitted earlier wrote (their writes
 /// made available to transfers, as GpuCurvature::record leaves its outputs).
 Result<std::vector<uint8_t>> readbackBuffer(const VulkanContext& ctx, VkBuffer buffer, VkDeviceSize bytes);
+
+/// Reads images back through one staging buffer kept between calls (made at the first call,
+/// grown when an image needs more), for a renderer that reads the same images every frame:
+/// after its first frame nothing is allocated, so the OS zero-fills no fresh pages (at
+/// 1920×1080 that was a third of ar-dump's read-back time). One read at a time; move-only.
+class ReadbackStaging {
+public:
+  /// Copies the image (in `state`, left in its layout) into the staging buffer, waits, and
+  /// hands `take` the mapped, tightly packed texels and their byte count.
+  Result<void> read(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t width, uint32_t height,
+                    const ExternalState& state, const std::function<void(const void*, size_t)>& take);
+
+private:
+  Buffer buffer_;
+};
 
 /// readbackImage for 32-bit float formats, as floats (channels interleaved).
 Result<std::vector<float>> readbackImageFloat(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t width,
