@@ -2,6 +2,9 @@
 // file per frame with the channels of SPEC.md section 11 and one sRGB PNG per style out.
 // Every file is written atomically; bad input gets one line on stderr and a non-zero exit.
 #include <unistd.h>
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
 
 #include <atomic>
 #include <chrono>
@@ -292,6 +295,14 @@ std::string scanOption(int argc, char** argv, const std::string& name) {
 } // namespace
 
 int main(int argc, char** argv) {
+#ifdef __GLIBC__
+  // Every frame allocates the same channel and picture buffers (8–25 MB each at 1080p) and the
+  // writer thread frees them: keep freed memory in the heap instead of returning it to the
+  // kernel (trimmed, or mmapped per allocation above the threshold), which zero-filled every
+  // page again each frame (70 ms of a 1080p frame's read-back, measured).
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's largest
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+#endif
   CLI::App app{"ar-dump: renders Apparent Relief frames (OpenEXR channels of SPEC.md section 11 and one PNG per style)"};
   app.set_version_flag("--version", std::string("ar-dump ") + AR_VERSION_STRING);
   // Every option may be given twice (a preset's value, then the user's): the last one wins.
