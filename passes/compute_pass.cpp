@@ -1,5 +1,6 @@
 #include "passes/compute_pass.hpp"
 
+#include <algorithm>
 #include <memory>
 
 namespace ar {
@@ -25,8 +26,20 @@ PassBuilder addComputePass(RenderGraph& graph, std::string name, const ComputeKe
   });
   pass.onRecord([k, set, grid, push, pushBytes](PassRecordContext& rc) {
     const VkExtent2D e = rc.extent(grid.extentOf);
-    k->dispatch(rc.cmd(), *set, push, pushBytes, groupCount(groupCount(e.width, grid.outputsX), kComputeGroupEdge),
-                groupCount(groupCount(e.height, grid.outputsY), kComputeGroupEdge));
+    const uint32_t gx = groupCount(groupCount(e.width, grid.outputsX), kComputeGroupEdge);
+    const uint32_t gy = groupCount(groupCount(e.height, grid.outputsY), kComputeGroupEdge);
+    if (!grid.region) {
+      k->dispatch(rc.cmd(), *set, push, pushBytes, gx, gy);
+      return;
+    }
+    // The groups holding the region's first and last outputs, clipped to the full grid.
+    const TexelRect& r = *grid.region;
+    const uint32_t x1 = std::min(r.x1, e.width), y1 = std::min(r.y1, e.height);
+    if (r.x0 >= x1 || r.y0 >= y1) return;
+    const uint32_t ex = grid.outputsX * kComputeGroupEdge, ey = grid.outputsY * kComputeGroupEdge;  // texels per group
+    const uint32_t bx = r.x0 / ex, by = r.y0 / ey;
+    const uint32_t cx = std::min(gx, groupCount(x1, ex)) - bx, cy = std::min(gy, groupCount(y1, ey)) - by;
+    k->dispatch(rc.cmd(), *set, push, pushBytes, cx, cy, 1, bx, by);
   });
   return pass;
 }

@@ -7,6 +7,7 @@
 /// descriptor writes at setup and the dispatch size at every recording. The pass classes
 /// keep only what is theirs: the kernel, its push constants and its images.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -29,12 +30,22 @@ struct KernelBinding {
   static KernelBinding uniform(uint32_t binding, VkBuffer buffer) { return {binding, Kind::UniformBuffer, {}, buffer}; }
 };
 
+/// A rectangle of texels [x0, x1) × [y0, y1); the default covers any image.
+struct TexelRect {
+  uint32_t x0 = 0, y0 = 0;
+  uint32_t x1 = UINT32_MAX, y1 = UINT32_MAX;
+};
+
 /// The dispatch: one invocation per `outputsX` × `outputsY` texels of `extentOf`, in
 /// workgroups of kComputeGroupEdge × kComputeGroupEdge (local_size 8 × 8 in every kernel).
+/// With `region` (read at every recording, owned by the pass), only the workgroups whose
+/// outputs meet that rectangle of `extentOf` run (vkCmdDispatchBase; gl_GlobalInvocationID
+/// keeps its full-image meaning); an empty rectangle dispatches nothing.
 struct KernelGrid {
   ImageHandle extentOf{};
   uint32_t outputsX = 1;
   uint32_t outputsY = 1;
+  const TexelRect* region = nullptr;
 };
 
 inline constexpr uint32_t kComputeGroupEdge = 8;

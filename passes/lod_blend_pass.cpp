@@ -15,6 +15,44 @@ constexpr VkDescriptorType kTilesBindings[] = {S, S};
 constexpr VkDescriptorType kBlendBindings[] = {S, S, S, S, S, S, S, S, S, S};  // σ, 8 levels, out
 }
 
+TexelRect lodLevelRegion(const DescriptorParams& p, int level, uint32_t width, uint32_t height) {
+  const TexelRect all{0, 0, width, height}, none{0, 0, 0, 0};
+  if (p.lod != LodMode::Focus && p.lod != LodMode::Uniform) return all;
+  const std::vector<float> scales = lodScales(p);
+  const int m = static_cast<int>(scales.size());
+  if (level < 0 || level >= m) return none;
+  constexpr double kMargin = 1e-4;
+  // The blend reads level j where σ(p), clamped to the scales, lies in [σ_{j−1}, σ_{j+1}]
+  // (no lower bound for the first level, no upper one for the last).
+  const double below = level > 0 ? double(scales[size_t(level - 1)]) * (1.0 - kMargin) : -HUGE_VAL;
+  const double above = level + 1 < m ? double(scales[size_t(level + 1)]) * (1.0 + kMargin) : HUGE_VAL;
+  if (p.lod == LodMode::Uniform) {
+    const double s = std::clamp(double(p.sigma), double(scales.front()), double(scales.back()));
+    return s >= below && s <= above ? all : none;
+  }
+  // Focus: σ = a + (b − a)·smoothstep(0, r, d) grows with the distance d to the focus point,
+  // so the level is read only inside the disk where σ ≤ `above`.
+  const double a = p.sigmaMin, b = p.sigmaMax, r = p.focusRadius;
+  if (!(above < b)) return all;
+  const double target = (above - a) / (b - a);
+  if (target < 0.0) return none;
+  double lo = 0.0, hi = 1.0;  // smoothstep(x) = target, x in [0, 1]: bisection
+  for (int i = 0; i < 60; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (mid * mid * (3.0 - 2.0 * mid) < target ? lo : hi) = mid;
+  }
+  const double d = hi * r + 2.0;
+  auto span = [d](double c, uint32_t n, uint32_t& from, uint32_t& to) {
+    from = static_cast<uint32_t>(std::clamp(std::floor(c - d), 0.0, double(n)));
+    to = static_cast<uint32_t>(std::clamp(std::ceil(c + d) + 1.0, 0.0, double(n)));
+  };
+  TexelRect out;
+  span(p.focusX, width, out.x0, out.x1);
+  span(p.focusY, height, out.y0, out.y1);
+  if (out.x0 >= out.x1 || out.y0 >= out.y1) return none;
+  return out;
+}
+
 Result<std::unique_ptr<LodBlendPass>> LodBlendPass::create(const VulkanContext& ctx, const DescriptorParams& params) {
   AR_TRY(validate(params));
   std::unique_ptr<LodBlendPass> pass(new LodBlendPass());

@@ -28,12 +28,23 @@
 #include "engine/descriptor/params.hpp"
 #include "engine/graph/compiled_graph.hpp"
 #include "engine/graph/render_graph.hpp"
+#include "passes/compute_pass.hpp"
 #include "passes/gaussian_taps.hpp"
 
 namespace ar {
 
 /// Edge of the LOD blend's tiles in pixels: the descriptor kernels' block and workgroup edge.
 inline constexpr uint32_t kLodTile = 8;
+
+/// A rectangle of a width × height image that holds every pixel where a blend of `params`
+/// may read level `level` (0-based, scale order), computed on the host from σ(p)'s
+/// definition, conservatively (σ compared with a 1e-4 relative margin, distances with 2
+/// pixels): in focus mode the bounding box of the disk around the focus point inside which
+/// σ(p) stays below σ_{level+1} (the whole image for the last level); in uniform mode the
+/// whole image or nothing; the whole image for the depth and map modes, which only the
+/// device knows. Empty (x0 = x1 = 0) where the level is read nowhere. The descriptor
+/// kernels of a level dispatch only over it (the tile mask then skips what it still holds).
+TexelRect lodLevelRegion(const DescriptorParams& params, int level, uint32_t width, uint32_t height);
 
 class LodBlendPass {
 public:

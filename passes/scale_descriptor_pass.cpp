@@ -1,7 +1,9 @@
 #include "passes/scale_descriptor_pass.hpp"
 
 #include "passes/compute_pass.hpp"
+#include "passes/lod_blend_pass.hpp"
 
+#include <algorithm>
 #include <span>
 #include <vector>
 
@@ -47,7 +49,27 @@ Result<void> ScaleDescriptorPass::setParams(const DescriptorParams& params) {
   vpush_.lambdaScale = curvednessScale(sigma(), params);
   vpush_.expBeta = emphasisExp(params);
   vpush_.epsilon = params.epsilon;
+  params_ = params;
+  updateRegions();
   return {};
+}
+
+void ScaleDescriptorPass::updateRegions() {
+  if (!lodTiles_ || width_ == 0) return;  // full dispatches
+  vRegion_ = lodLevelRegion(params_, level_, width_, height_);
+  hRegion_ = vRegion_;
+  if (vRegion_.x0 < vRegion_.x1) {
+    // DescriptorV computes whole blocks of kFilterBlock rows (and columns in groups of 8),
+    // and a block reads R rows beyond both ends: one non-finite sample, even at a zero
+    // weight, spoils every output of the block. So DescriptorH covers the V blocks the
+    // region meets, widened by R rows.
+    const uint32_t b = static_cast<uint32_t>(kFilterBlock), r = static_cast<uint32_t>(taps_->radius());
+    const uint32_t y0 = vRegion_.y0 / b * b, y1 = std::min(height_, (vRegion_.y1 + b - 1) / b * b);
+    hRegion_.x0 = vRegion_.x0 / b * b;
+    hRegion_.x1 = std::min(width_, (vRegion_.x1 + b - 1) / b * b);
+    hRegion_.y0 = y0 > r ? y0 - r : 0;
+    hRegion_.y1 = std::min(height_, y1 + r);
+  }
 }
 
 Result<ScaleDescriptorPass::Outputs> ScaleDescriptorPass::addTo(RenderGraph& graph, const Inputs& in) {
@@ -56,6 +78,10 @@ Result<ScaleDescriptorPass::Outputs> ScaleDescriptorPass::addTo(RenderGraph& gra
     return makeError(ErrorCode::InvalidArgument, scaledName("DescriptorH", s) + ": the LOD blend is on but no tile mask was given");
   hpush_.level = in.lodLevel;
   vpush_.level = in.lodLevel;
+  level_ = in.lodLevel;
+  width_ = graph.width();
+  height_ = graph.height();
+  updateRegions();
   Outputs out;
   out.smoothH = graph.createImage(scaledName("CurvatureSmoothH", s), {VK_FORMAT_R32G32B32A32_SFLOAT});
   out.gradientH = graph.createImage(scaledName("NormalGradientH", s), {VK_FORMAT_R32G32B32A32_SFLOAT});
@@ -74,9 +100,9 @@ Result<ScaleDescriptorPass::Outputs> ScaleDescriptorPass::addTo(RenderGraph& gra
     hb.push_back(KernelBinding::reads(5, in.lodTiles));
     vb.push_back(KernelBinding::reads(7, in.lodTiles));
   }
-  addComputePass(graph, scaledName("DescriptorH", s), horizontal_, std::move(hb), {out.smoothH, block, 1}, &hpush_,
+  addComputePass(graph, scaledName("DescriptorH", s), horizontal_, std::move(hb), {out.smoothH, block, 1, lodTiles_ ? &hRegion_ : nullptr}, &hpush_,
                  sizeof(HorizontalPush));
-  addComputePass(graph, scaledName("DescriptorV", s), vertical_, std::move(vb), {c.S, 1, block}, &vpush_,
+  addComputePass(graph, scaledName("DescriptorV", s), vertical_, std::move(vb), {c.S, 1, block, lodTiles_ ? &vRegion_ : nullptr}, &vpush_,
                  sizeof(VerticalPush));
   return out;
 }

@@ -18,12 +18,15 @@
 /// DescriptorV the 8×8 tiles whose bit is clear, DescriptorH the rows no kept vertical output
 /// reaches. Those pixels of the four channels stay unwritten, which is what lets 4 LOD scales
 /// cost about what the pixels of each scale cost; the blended results are unchanged to the bit.
+/// Both also dispatch only the workgroups of lodLevelRegion() (recomputed by setParams): on
+/// lavapipe a workgroup that returns at once still costs ≈ 10 µs, ≈ 20 ms per pass at 1080p.
 
 #include <cstdint>
 #include <memory>
 
 #include "engine/descriptor/params.hpp"
 #include "engine/graph/render_graph.hpp"
+#include "passes/compute_pass.hpp"
 #include "passes/gaussian_taps.hpp"
 
 namespace ar {
@@ -83,7 +86,13 @@ private:
 
   std::shared_ptr<const GaussianTaps> taps_;
   ComputeKernel horizontal_, vertical_;
+  void updateRegions();
+
   bool lodTiles_ = false;
+  DescriptorParams params_{};
+  int level_ = 0;
+  uint32_t width_ = 0, height_ = 0;  // the graph's, known from addTo on
+  TexelRect hRegion_{}, vRegion_{};
   HorizontalPush hpush_{};
   VerticalPush vpush_{};
 };

@@ -593,6 +593,60 @@ uint32_t blendReadBits(const std::vector<double>& scales, double sigma, double s
   return bits;
 }
 
+// lodLevelRegion against every pixel: σ(p) and the blend's choice computed in float as
+// glsl/lod_sigma.glsl does, for random focus and uniform settings; every level a pixel reads
+// must have the pixel inside its region, and the regions must leave something out (else the
+// check proves nothing).
+TEST(LodRegion, HoldsEveryPixelThatReadsTheLevel) {
+  const uint32_t seed = test::freshSeed();
+  SCOPED_TRACE(test::seedTrace(seed));
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  size_t outside = 0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const uint32_t W = 40 + uint32_t(u(rng) * 200), H = 30 + uint32_t(u(rng) * 150);
+    DescriptorParams p = testParams();
+    p.scales = 2 + int(u(rng) * 5);
+    p.sigmaMin = float(0.6 + u(rng) * 2.0);
+    p.sigmaMax = float(p.sigmaMin * (1.5 + u(rng) * 8.0));
+    p.lod = trial % 4 == 3 ? LodMode::Uniform : LodMode::Focus;
+    p.sigma = float(p.sigmaMin * 0.5 + u(rng) * p.sigmaMax * 1.2);
+    if (trial % 8 == 7) p.sigma = lodScales(p)[size_t(trial / 8) % size_t(p.scales)];  // exactly at a scale
+    p.focusX = float(-20.0 + u(rng) * (W + 40.0));
+    p.focusY = float(-20.0 + u(rng) * (H + 40.0));
+    p.focusRadius = float(2.0 + u(rng) * 1.2 * W);
+    ASSERT_TRUE(validate(p).ok());
+    const std::vector<float> scales = lodScales(p);
+    const int M = p.scales;
+    float logScale[8];
+    for (int j = 0; j < M; ++j) logScale[j] = std::log(scales[size_t(j)]);
+    std::vector<TexelRect> region;
+    for (int j = 0; j < M; ++j) region.push_back(lodLevelRegion(p, j, W, H));
+    for (uint32_t y = 0; y < H; ++y)
+      for (uint32_t x = 0; x < W; ++x) {
+        float s = p.sigma;
+        if (p.lod == LodMode::Focus) {
+          const float dx = float(x) - p.focusX, dy = float(y) - p.focusY;
+          const float t = std::clamp(std::sqrt(dx * dx + dy * dy) / p.focusRadius, 0.0f, 1.0f);
+          s = p.sigmaMin + (p.sigmaMax - p.sigmaMin) * (t * t * (3.0f - 2.0f * t));
+        }
+        const float ls = std::clamp(std::log(s), logScale[0], logScale[M - 1]);
+        int j = 0;
+        for (int k = 1; k + 1 < M; ++k) j = logScale[k] <= ls ? k : j;
+        const float t = std::clamp((ls - logScale[j]) / (logScale[j + 1] - logScale[j]), 0.0f, 1.0f);
+        for (int level : {t < 1.0f ? j : -1, t > 0.0f ? j + 1 : -1}) {
+          if (level < 0) continue;
+          const TexelRect& r = region[size_t(level)];
+          ASSERT_TRUE(x >= r.x0 && x < r.x1 && y >= r.y0 && y < r.y1)
+              << "trial " << trial << ": pixel " << x << "," << y << " reads level " << level << " outside its region ["
+              << r.x0 << "," << r.x1 << ")x[" << r.y0 << "," << r.y1 << ")";
+        }
+      }
+    for (const TexelRect& r : region) outside += size_t(W) * H - size_t(r.x1 - r.x0) * (r.y1 - r.y0);
+  }
+  EXPECT_GT(outside, 0u) << "no region ever left a pixel out";
+}
+
 // With the blend on, a scale's descriptor kernels skip the 8×8 tiles no blend reads at that
 // scale (LodScaleTiles). Checked here: the mask against the levels SPEC section 8 reads at
 // each pixel's σ (every level with a weight is in it; nothing beyond what a 1e-5 shift of

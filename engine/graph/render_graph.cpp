@@ -346,14 +346,16 @@ struct Planner {
   // Barriers before each pass, from the access table and each image's synchronization state.
   // Per image, the stages and writes of its last use in the order: the first use of an image
   // (or of memory it aliases) in the next recording must wait for them.
+  // The writes count wherever they are in the lifetime, not only in its last use: a reader
+  // need not read every texel a writer wrote (a region dispatch, a tile that nothing
+  // reads), and the texels it leaves alone were last touched by that write.
   void lastUses(std::vector<VkPipelineStageFlags2>& lastStages, std::vector<VkAccessFlags2>& lastWriteAccess) const {
     for (uint32_t slot = 0; slot < plan.order.size(); ++slot)
       for (const MergedUse& u : uses[plan.order[slot]]) {
-        if (plan.lifetimes[u.image].last == slot) {
-          lastStages[u.image] |= u.stages;
-          if (u.writes) lastWriteAccess[u.image] |= u.access & (VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT |
-                                                              VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT);
-        }
+        const bool last = plan.lifetimes[u.image].last == slot;
+        if (last || u.writes) lastStages[u.image] |= u.stages;
+        if (u.writes) lastWriteAccess[u.image] |= u.access & (VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT |
+                                                            VK_ACCESS_2_DEPTH_STENCIL_ATTACHMENT_WRITE_BIT | VK_ACCESS_2_TRANSFER_WRITE_BIT);
       }
   }
 

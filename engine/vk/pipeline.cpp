@@ -98,6 +98,7 @@ Result<ComputeKernel> ComputeKernel::createFromCode(const VulkanContext& ctx, st
   cpci.stage.pName = "main";
   cpci.stage.pSpecializationInfo = spec.empty() ? nullptr : &si;
   cpci.layout = k.layout_;
+  cpci.flags = VK_PIPELINE_CREATE_DISPATCH_BASE_BIT;
   const VkResult r = vk.vkCreateComputePipelines(d, ctx.pipelineCache(), 1, &cpci, ctx.allocationCallbacks(), &k.pipeline_);
   vk.vkDestroyShaderModule(d, *module, ctx.allocationCallbacks());
   AR_VK(r);
@@ -135,12 +136,13 @@ void ComputeKernel::writeBuffer(VkDescriptorSet set, uint32_t binding, VkBuffer 
 }
 
 void ComputeKernel::dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t pushBytes,
-                             uint32_t gx, uint32_t gy, uint32_t gz) const {
+                             uint32_t gx, uint32_t gy, uint32_t gz, uint32_t baseX, uint32_t baseY) const {
   const auto& vk = ctx_->vk();
   vk.vkCmdBindPipeline(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, pipeline_);
   if (set) vk.vkCmdBindDescriptorSets(cmd, VK_PIPELINE_BIND_POINT_COMPUTE, layout_, 0, 1, &set, 0, nullptr);
   if (push && pushBytes) vk.vkCmdPushConstants(cmd, layout_, VK_SHADER_STAGE_COMPUTE_BIT, 0, pushBytes, push);
-  vk.vkCmdDispatch(cmd, gx, gy, gz);
+  if (baseX || baseY) vk.vkCmdDispatchBase(cmd, baseX, baseY, 0, gx, gy, gz);
+  else vk.vkCmdDispatch(cmd, gx, gy, gz);
 }
 
 GraphicsPipeline& GraphicsPipeline::operator=(GraphicsPipeline&& o) noexcept {

@@ -54,9 +54,11 @@ public:
   void writeBuffer(VkDescriptorSet set, uint32_t binding, VkBuffer buffer, VkDeviceSize offset = 0,
                    VkDeviceSize range = VK_WHOLE_SIZE) const;
 
-  /// Binds pipeline and set, pushes constants, dispatches ceil(w/gx) x ceil(h/gy) groups.
+  /// Binds pipeline and set, pushes constants, dispatches groupsX × groupsY × groupsZ groups
+  /// whose IDs start at (baseX, baseY) (vkCmdDispatchBase; every compute pipeline is created
+  /// with VK_PIPELINE_CREATE_DISPATCH_BASE_BIT, so any kernel can run on a sub-rectangle).
   void dispatch(VkCommandBuffer cmd, VkDescriptorSet set, const void* push, uint32_t pushBytes, uint32_t groupsX,
-                uint32_t groupsY, uint32_t groupsZ = 1) const;
+                uint32_t groupsY, uint32_t groupsZ = 1, uint32_t baseX = 0, uint32_t baseY = 0) const;
 
   VkPipeline pipeline() const { return pipeline_; }
   VkPipelineLayout layout() const { return layout_; }
