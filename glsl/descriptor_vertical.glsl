@@ -24,6 +24,9 @@ layout(set = 0, binding = 6, rg32f) uniform writeonly image2D uS;
 layout(set = 0, binding = 7, r32f) uniform readonly image2D uTiles;
 #endif
 #include "ar_lod_tiles.glsl"
+// False in the lean variant (ScaleDescriptorPass, when nothing consumes k̂*, λ and L): only S
+// is stored (every value is still computed; S needs them).
+layout(constant_id = 2) const bool AR_ALL_CHANNELS = true;
 layout(push_constant) uniform Push {
   float lambdaScale;  // σ^(2γ)·K/αL
   float expBeta;      // exp(β)
@@ -67,9 +70,11 @@ void main() {
     const vec2 k = arCovered(centre[o]) && den > 1e-6 ? smooth_[o].xy / den : vec2(0.0);
     const float lambda = arDiZenzoLambda(grad[o]);
     const float L = arCurvedness(lambda, pc.lambdaScale, pc.expBeta);
-    imageStore(uSmoothed, p, vec4(k, 0.0, 0.0));
-    imageStore(uLambda, p, vec4(lambda));
-    imageStore(uL, p, vec4(L));
+    if (AR_ALL_CHANNELS) {
+      imageStore(uSmoothed, p, vec4(k, 0.0, 0.0));
+      imageStore(uLambda, p, vec4(lambda));
+      imageStore(uL, p, vec4(L));
+    }
     imageStore(uS, p, vec4(arCombine(k, L, pc.epsilon), 0.0, 0.0));
   }
 }

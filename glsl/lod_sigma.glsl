@@ -19,6 +19,8 @@ layout(set = 0, binding = 2, r32f) uniform writeonly image2D uSigma;
 #ifdef AR_LOD_CHOICE
 layout(set = 0, binding = 3, rg32f) uniform writeonly image2D uChoice;
 layout(constant_id = 0) const int AR_LEVELS = 4;  // M, 2..8
+// False in the lean variant (nothing consumes σ(p) itself, only the choice).
+layout(constant_id = 1) const bool AR_STORE_SIGMA = true;
 #endif
 layout(push_constant) uniform Push {
   int mode;
@@ -44,7 +46,11 @@ void main() {
 #ifdef AR_SIGMA_MAP
   if (pc.mode == 4) s = imageLoad(uMap, p).x;
 #endif
+#ifdef AR_LOD_CHOICE
+  if (AR_STORE_SIGMA) imageStore(uSigma, p, vec4(s));
+#else
   imageStore(uSigma, p, vec4(s));
+#endif
 #ifdef AR_LOD_CHOICE
   const float ls = clamp(log(s), pc.logScale[0], pc.logScale[AR_LEVELS - 1]);
   int j = 0;

@@ -9,6 +9,8 @@
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(constant_id = 1) const int AR_LEVEL = 1;
+// False in the lean variant (nothing consumes k̂*, λ and L): only S is stored.
+layout(constant_id = 2) const bool AR_ALL_CHANNELS = true;
 layout(set = 0, binding = 0, rgba32f) uniform readonly image2D uFields;
 layout(set = 0, binding = 1, rgba32f) uniform readonly image2D uGradients;
 layout(set = 0, binding = 2, rgba32f) uniform readonly image2D uCurvature;  // (k1, k2, depth, m): m(p)
@@ -38,9 +40,11 @@ void arFinish(ivec2 p, vec4 fields, vec4 grad) {
   const vec2 k = arCovered(m) && fields.z > 1e-6 ? fields.xy / fields.z : vec2(0.0);
   const float lambda = arDiZenzoLambda(grad);
   const float L = arCurvedness(lambda, pc.lambdaScale, pc.expBeta);
-  imageStore(uSmoothed, p, vec4(k, 0.0, 0.0));
-  imageStore(uLambda, p, vec4(lambda));
-  imageStore(uL, p, vec4(L));
+  if (AR_ALL_CHANNELS) {
+    imageStore(uSmoothed, p, vec4(k, 0.0, 0.0));
+    imageStore(uLambda, p, vec4(lambda));
+    imageStore(uL, p, vec4(L));
+  }
   imageStore(uS, p, vec4(arCombine(k, L, pc.epsilon), 0.0, 0.0));
 }
 

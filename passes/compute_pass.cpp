@@ -6,15 +6,21 @@
 namespace ar {
 
 PassBuilder addComputePass(RenderGraph& graph, std::string name, const ComputeKernel& kernel,
-                           std::vector<KernelBinding> bindings, KernelGrid grid, const void* push, uint32_t pushBytes) {
+                           std::vector<KernelBinding> bindings, KernelGrid grid, const void* push, uint32_t pushBytes,
+                           LeanKernel lean) {
   PassBuilder pass = graph.addPass(std::move(name), PassType::Compute);
   for (const KernelBinding& b : bindings) {
     if (b.kind == KernelBinding::Kind::ReadImage) pass.read(b.image, Access::StorageReadCompute);
     if (b.kind == KernelBinding::Kind::WriteImage) pass.write(b.image, Access::StorageWriteCompute);
   }
-  const ComputeKernel* k = &kernel;
+  // The kernel is chosen at setup, when the compiled graph knows what is consumed.
+  auto chosen = std::make_shared<const ComputeKernel*>(&kernel);
   auto set = std::make_shared<VkDescriptorSet>(VK_NULL_HANDLE);
-  pass.onSetup([k, set, bindings](PassResources& res) -> Result<void> {
+  pass.onSetup([chosen, set, bindings, lean = std::move(lean)](PassResources& res) -> Result<void> {
+    if (lean.kernel && std::none_of(lean.unwritten.begin(), lean.unwritten.end(),
+                                    [&](ImageHandle h) { return res.consumed(h); }))
+      *chosen = lean.kernel;
+    const ComputeKernel* k = *chosen;
     auto s = k->allocateSet(res.descriptors());
     if (!s) return s.error();
     *set = *s;
@@ -24,7 +30,8 @@ PassBuilder addComputePass(RenderGraph& graph, std::string name, const ComputeKe
     }
     return {};
   });
-  pass.onRecord([k, set, grid, push, pushBytes](PassRecordContext& rc) {
+  pass.onRecord([chosen, set, grid, push, pushBytes](PassRecordContext& rc) {
+    const ComputeKernel* k = *chosen;
     const VkExtent2D e = rc.extent(grid.extentOf);
     const uint32_t gx = groupCount(groupCount(e.width, grid.outputsX), kComputeGroupEdge);
     const uint32_t gy = groupCount(groupCount(e.height, grid.outputsY), kComputeGroupEdge);

@@ -50,12 +50,20 @@ struct KernelGrid {
 
 inline constexpr uint32_t kComputeGroupEdge = 8;
 
+/// A second kernel of the same bindings that leaves some outputs unwritten; the pass runs it
+/// instead when the compiled graph consumes none of `unwritten` (PassResources::consumed),
+/// e.g. a descriptor scale whose k̂*, λ and L nobody reads.
+struct LeanKernel {
+  const ComputeKernel* kernel = nullptr;
+  std::vector<ImageHandle> unwritten;
+};
+
 /// Declares pass `name` running `kernel` over `grid`. `push` (may be null) is read at every
 /// recording, so a pass object can change its parameters between recordings; `kernel` and
 /// `push` must outlive the compiled graph. The descriptor set comes from the compiled graph's
 /// allocator and is owned by the pass's closures, so a rebuilt graph leaves nothing behind.
 PassBuilder addComputePass(RenderGraph& graph, std::string name, const ComputeKernel& kernel,
                            std::vector<KernelBinding> bindings, KernelGrid grid, const void* push = nullptr,
-                           uint32_t pushBytes = 0);
+                           uint32_t pushBytes = 0, LeanKernel lean = {});
 
 } // namespace ar

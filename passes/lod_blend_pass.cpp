@@ -74,6 +74,12 @@ Result<std::unique_ptr<LodBlendPass>> LodBlendPass::create(const VulkanContext& 
   auto sk = ComputeKernel::create(ctx, sigmaShader, kSigmaBindings, sizeof(SigmaPush), levels);
   if (!sk) return sk.error();
   pass->sigmaKernel_ = std::move(*sk);
+  if (params.lod != LodMode::Off) {  // the choice variants: σ itself stored only if consumed
+    const SpecConstant lean[] = {levels[0], SpecConstant{1, 0}};
+    auto sl = ComputeKernel::create(ctx, sigmaShader, kSigmaBindings, sizeof(SigmaPush), lean);
+    if (!sl) return sl.error();
+    pass->sigmaLean_ = std::move(*sl);
+  }
   if (!pass->scales_.empty()) {
     auto tk = ComputeKernel::create(ctx, "lod_scale_tiles.comp", kTilesBindings, 0);
     if (!tk) return tk.error();
@@ -132,7 +138,10 @@ Result<LodBlendPass::TargetSigma> LodBlendPass::addTargetSigma(RenderGraph& grap
     out.choice = graph.createImage("lodChoice", {VK_FORMAT_R32G32_SFLOAT});
     bindings.push_back(KernelBinding::writes(3, out.choice));
   }
-  addComputePass(graph, "LodSigma", sigmaKernel_, std::move(bindings), {out.sigma}, &sigmaPush_, sizeof(SigmaPush));
+  LeanKernel lean;
+  if (out.choice.valid()) lean = {&sigmaLean_, {out.sigma}};
+  addComputePass(graph, "LodSigma", sigmaKernel_, std::move(bindings), {out.sigma}, &sigmaPush_, sizeof(SigmaPush),
+                 std::move(lean));
   return out;
 }
 

@@ -96,6 +96,7 @@ private:
   DescriptorParams params_{};
   std::vector<float> scales_;
   ComputeKernel sigmaKernel_, tilesKernel_, blendRG_, blendR_;
+  ComputeKernel sigmaLean_;  // with the blend on: stores the choice only, when nothing consumes σ
   SigmaPush sigmaPush_{};
 };
 

@@ -31,6 +31,10 @@ Result<std::unique_ptr<PyramidDescriptorPass>> PyramidDescriptorPass::create(con
   if (!v) return v.error();
   auto e = ComputeKernel::create(ctx, "pyramid_expand.comp", expandBindings, sizeof(ExpandPush), lvl);
   if (!e) return e.error();
+  const SpecConstant leanSpec[] = {SpecConstant{1, static_cast<uint32_t>(level)}, SpecConstant{2, 0}};  // S only
+  auto lean = ComputeKernel::create(ctx, "pyramid_expand.comp", expandBindings, sizeof(ExpandPush), leanSpec);
+  if (!lean) return lean.error();
+  pass->expandLean_ = std::move(*lean);
   pass->horizontal_ = std::move(*h);
   pass->vertical_ = std::move(*v);
   pass->expand_ = std::move(*e);
@@ -72,7 +76,7 @@ PyramidDescriptorPass::Outputs PyramidDescriptorPass::addTo(RenderGraph& graph, 
                  {KernelBinding::reads(0, out.fields), KernelBinding::reads(1, out.gradients),
                   KernelBinding::reads(2, in.curvature), KernelBinding::writes(3, c.smoothed),
                   KernelBinding::writes(4, c.lambda), KernelBinding::writes(5, c.L), KernelBinding::writes(6, c.S)},
-                 {c.S, 2, 2}, &push_, sizeof(ExpandPush));
+                 {c.S, 2, 2}, &push_, sizeof(ExpandPush), {&expandLean_, {c.smoothed, c.lambda, c.L}});
   return out;
 }
 

@@ -66,6 +66,7 @@ private:
   int level_ = 0;
   std::shared_ptr<GaussianTaps> taps_;
   ComputeKernel horizontal_, vertical_, expand_;
+  ComputeKernel expandLean_;  // stores S only, run when nothing consumes k̂*, λ and L
   ExpandPush push_{};
 };
 

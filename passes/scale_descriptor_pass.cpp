@@ -35,9 +35,13 @@ Result<std::unique_ptr<ScaleDescriptorPass>> ScaleDescriptorPass::create(const V
   auto h = ComputeKernel::create(ctx, pass->lodTiles_ ? "descriptor_horizontal_tiles.comp" : "descriptor_horizontal.comp",
                                  hb, sizeof(HorizontalPush), spec);
   if (!h) return h.error();
-  auto v = ComputeKernel::create(ctx, pass->lodTiles_ ? "descriptor_vertical_tiles.comp" : "descriptor_vertical.comp", vb,
-                                 sizeof(VerticalPush), spec);
+  const char* vName = pass->lodTiles_ ? "descriptor_vertical_tiles.comp" : "descriptor_vertical.comp";
+  auto v = ComputeKernel::create(ctx, vName, vb, sizeof(VerticalPush), spec);
   if (!v) return v.error();
+  const SpecConstant leanSpec[] = {pass->taps_->radiusConstant(), SpecConstant{2, 0}};  // AR_ALL_CHANNELS = false
+  auto lean = ComputeKernel::create(ctx, vName, vb, sizeof(VerticalPush), leanSpec);
+  if (!lean) return lean.error();
+  pass->verticalLean_ = std::move(*lean);
   pass->horizontal_ = std::move(*h);
   pass->vertical_ = std::move(*v);
   return pass;
@@ -103,7 +107,7 @@ Result<ScaleDescriptorPass::Outputs> ScaleDescriptorPass::addTo(RenderGraph& gra
   addComputePass(graph, scaledName("DescriptorH", s), horizontal_, std::move(hb), {out.smoothH, block, 1, lodTiles_ ? &hRegion_ : nullptr}, &hpush_,
                  sizeof(HorizontalPush));
   addComputePass(graph, scaledName("DescriptorV", s), vertical_, std::move(vb), {c.S, 1, block, lodTiles_ ? &vRegion_ : nullptr}, &vpush_,
-                 sizeof(VerticalPush));
+                 sizeof(VerticalPush), {&verticalLean_, {c.smoothed, c.lambda, c.L}});
   return out;
 }
 

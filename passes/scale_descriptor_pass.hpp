@@ -18,7 +18,8 @@
 /// DescriptorV the 8×8 tiles whose bit is clear, DescriptorH the rows no kept vertical output
 /// reaches. Those pixels of the four channels stay unwritten, which is what lets 4 LOD scales
 /// cost about what the pixels of each scale cost; the blended results are unchanged to the bit.
-/// Both also dispatch only the workgroups of lodLevelRegion() (recomputed by setParams): on
+/// DescriptorV stores only S when the compiled graph consumes none of k̂*, λ, L (a second
+/// kernel, LeanKernel). Both also dispatch only the workgroups of lodLevelRegion() (recomputed by setParams): on
 /// lavapipe a workgroup that returns at once still costs ≈ 10 µs, ≈ 20 ms per pass at 1080p.
 
 #include <cstdint>
@@ -86,6 +87,7 @@ private:
 
   std::shared_ptr<const GaussianTaps> taps_;
   ComputeKernel horizontal_, vertical_;
+  ComputeKernel verticalLean_;  // stores S only, run when nothing consumes k̂*, λ and L
   void updateRegions();
 
   bool lodTiles_ = false;

@@ -610,12 +610,15 @@ TEST(LodRegion, HoldsEveryPixelThatReadsTheLevel) {
     p.sigmaMin = float(0.6 + u(rng) * 2.0);
     p.sigmaMax = float(p.sigmaMin * (1.5 + u(rng) * 8.0));
     p.lod = trial % 4 == 3 ? LodMode::Uniform : LodMode::Focus;
-    p.sigma = float(p.sigmaMin * 0.5 + u(rng) * p.sigmaMax * 1.2);
+    p.sigma = float(std::clamp(p.sigmaMin * 0.5 + u(rng) * p.sigmaMax * 1.2, 0.5, 64.0));  // below and above the scales
     if (trial % 8 == 7) p.sigma = lodScales(p)[size_t(trial / 8) % size_t(p.scales)];  // exactly at a scale
     p.focusX = float(-20.0 + u(rng) * (W + 40.0));
     p.focusY = float(-20.0 + u(rng) * (H + 40.0));
     p.focusRadius = float(2.0 + u(rng) * 1.2 * W);
-    ASSERT_TRUE(validate(p).ok());
+    {
+      auto v = validate(p);
+      ASSERT_TRUE(v.ok()) << v.error().message;
+    }
     const std::vector<float> scales = lodScales(p);
     const int M = p.scales;
     float logScale[8];
@@ -803,6 +806,51 @@ TEST_F(GpuTest, UnexportedChannelsAreCulled) {
   for (size_t i = 0; i < passes.size(); ++i) {
     const bool exportBlend = passes[i].name.rfind("LodBlend.", 0) == 0 && passes[i].name != "LodBlend.S";
     EXPECT_EQ(static_cast<bool>((*cg)->plan().culled[i]), exportBlend) << passes[i].name;
+  }
+  // What the lean kernels key on: a level's k̂*, λ and L are read only by the culled export
+  // blends, σ(p) by nobody; S by the live S blend, and the exported S by the host.
+  const DescriptorLevelImages& level = images->levels.front();
+  EXPECT_FALSE((*cg)->isConsumed(level.smoothedCurvature));
+  EXPECT_FALSE((*cg)->isConsumed(level.lambda));
+  EXPECT_FALSE((*cg)->isConsumed(level.L));
+  EXPECT_FALSE((*cg)->isConsumed(images->sigma));
+  EXPECT_TRUE((*cg)->isConsumed(level.S));
+  EXPECT_TRUE((*cg)->isConsumed(images->S));
+}
+
+// With only S exported, DescriptorV and LodSigma run their lean kernels (k̂*, λ, L and σ not
+// stored): S must be what the full kernels give, to the bit, with and without LOD.
+TEST_F(GpuTest, LeanKernelsGiveTheSameS) {
+  const uint32_t seed = test::freshSeed();
+  SCOPED_TRACE(test::seedTrace(seed));
+  const ref::GBuffer gb = freshGBuffer(45, 33, seed);
+  for (LodMode mode : {LodMode::Off, LodMode::Focus}) {
+    SCOPED_TRACE(lodModeName(mode));
+    DescriptorParams p = testParams();
+    p.lod = mode;
+    p.focusX = 20.0f;
+    p.focusY = 15.0f;
+    p.focusRadius = 25.0f;
+    auto full = buildChain(ctx(), gb, p);  // every channel exported: the full kernels
+    AR_ASSERT_OK(full);
+    auto all = recordAndRead(ctx(), *full);
+    AR_ASSERT_OK(all);
+    auto chain = DescriptorChain::create(ctx(), p);
+    AR_ASSERT_OK(chain);
+    auto up = test::uploadGBuffer(ctx(), gb);
+    AR_ASSERT_OK(up);
+    RenderGraph g(uint32_t(gb.w), uint32_t(gb.h));
+    auto images = (*chain)->addTo(g, up->import(g));
+    AR_ASSERT_OK(images);
+    g.markOutput(images->S);
+    auto cg = CompiledGraph::compile(ctx(), std::move(g), kPoison);
+    AR_ASSERT_OK(cg);
+    EXPECT_FALSE((*cg)->isConsumed(images->levels.front().lambda));
+    AR_ASSERT_OK(ctx().submitAndWait([&](VkCommandBuffer cmd) { (*cg)->record(cmd); }));
+    auto S = readOutput(**cg, images->S);
+    AR_ASSERT_OK(S);
+    ASSERT_EQ(S->size(), all->S.size());
+    for (size_t i = 0; i < S->size(); ++i) ASSERT_EQ((*S)[i], all->S[i]) << "texel " << i / 2;
   }
 }
 

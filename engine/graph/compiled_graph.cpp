@@ -11,6 +11,17 @@ VkFormat PassResources::format(ImageHandle h) const { return graph_->format(h); 
 VkExtent2D PassResources::extent(ImageHandle h) const { return graph_->extent(h); }
 const VulkanContext& PassResources::context() const { return graph_->context(); }
 DescriptorAllocator& PassResources::descriptors() const { return *graph_->descriptors_; }
+bool PassResources::consumed(ImageHandle h) const { return graph_->isConsumed(h); }
+
+bool CompiledGraph::isConsumed(ImageHandle h) const {
+  if (!h.valid() || h.index >= graph_.images().size()) return false;
+  const ImageDecl& d = graph_.images()[h.index];
+  if (d.imported || d.output) return true;
+  for (uint32_t p : plan_.order)
+    for (const ImageUse& u : graph_.passes()[p].uses)
+      if (u.image.index == h.index && accessInfo(u.access).reads) return true;
+  return false;
+}
 std::weak_ptr<DescriptorAllocator> PassResources::descriptorOwner() const { return graph_->descriptors_; }
 
 VkDeviceSize CompiledGraph::persistentBytes() const {

@@ -27,6 +27,9 @@ public:
   VkFormat format(ImageHandle h) const;
   VkExtent2D extent(ImageHandle h) const;
   const VulkanContext& context() const;
+  /// Whether anything needs the image's contents: it is imported or exported, or a pass that
+  /// was not culled reads it. A pass may leave an output nothing consumes unwritten.
+  bool consumed(ImageHandle h) const;
   /// The graph's descriptor sets come from here; they live as long as the compiled graph.
   DescriptorAllocator& descriptors() const;
   /// Expires when the compiled graph (and so every set of descriptors()) is destroyed: for
@@ -105,6 +108,8 @@ public:
   VkFormat format(ImageHandle h) const { return graph_.images()[h.index].desc.format; }
   VkExtent2D extent(ImageHandle h) const { return {graph_.imageWidth(h), graph_.imageHeight(h)}; }
   bool isLive(ImageHandle h) const { return h.valid() && plan_.lifetimes[h.index].used(); }
+  /// See PassResources::consumed.
+  bool isConsumed(ImageHandle h) const;
 
   /// Device memory of the images kept across recordings (outputs), in bytes.
   VkDeviceSize persistentBytes() const;
