@@ -235,6 +235,50 @@ TEST(CurvatureRobustness, ThreadCountDoesNotChangeResults) {
   EXPECT_EQ(a.normalLevels, b.normalLevels);
 }
 
+// The repair report's counts (boundary and non-manifold edges, degenerate and duplicate
+// faces) and the corner index behind the normals come from parallel loops over ranges of
+// faces and edges; they must not depend on the thread count. An open grid (boundary), 50
+// duplicated faces, 30 zero-area faces and 20 fins on interior edges (non-manifold), with
+// every count known by construction.
+TEST(CurvatureRobustness, RepairReportDoesNotDependOnTheThreadCount) {
+  Mesh base = planeGrid(0.01, 120);  // 120 × 120 quads, 28 800 faces
+  const size_t faces = base.indices.size() / 3;
+  for (size_t f = 0; f < 50; ++f)  // duplicates of faces spread over the grid
+    for (int k = 0; k < 3; ++k) base.indices.push_back(base.indices[3 * (f * 311 % faces) + k]);
+  for (uint32_t f = 0; f < 30; ++f) {  // a repeated index: zero area
+    const uint32_t v = base.indices[3 * (f * 97 % faces)];
+    base.indices.insert(base.indices.end(), {v, v, base.indices[3 * (f * 97 % faces) + 1]});
+  }
+  for (size_t f = 0; f < 20; ++f) {  // a third face on an interior edge, to a new vertex above it
+    const size_t g = 120 * 2 * (10 + f * 5) + 2 * (10 + f * 5);  // a face of an interior quad
+    const uint32_t a = base.indices[3 * g], b = base.indices[3 * g + 1];
+    base.positions.push_back(base.positions[a] + glm::vec3(0.0f, 0.0f, 0.005f));
+    base.indices.insert(base.indices.end(), {a, b, uint32_t(base.positions.size() - 1)});
+  }
+  std::vector<MeshReport> reports;
+  std::vector<std::vector<glm::vec3>> normals;
+  for (unsigned t : {1u, 2u, 3u, 5u}) {
+    Mesh m = base;
+    CurvatureOptions o;
+    o.threads = t;
+    ASSERT_TRUE(computeCurvatures(m, o));
+    reports.push_back(m.report);
+    normals.push_back(m.normals);
+  }
+  EXPECT_EQ(reports[0].droppedDuplicateFaces, 50u);
+  EXPECT_EQ(reports[0].droppedDegenerateFaces, 30u);
+  EXPECT_EQ(reports[0].nonManifoldEdges, 20u);
+  EXPECT_EQ(reports[0].boundaryEdges, 4u * 120u + 2u * 20u);  // the grid's rim, two free edges per fin
+  for (size_t r = 1; r < reports.size(); ++r) {
+    EXPECT_EQ(reports[r].droppedDuplicateFaces, reports[0].droppedDuplicateFaces) << r;
+    EXPECT_EQ(reports[r].droppedDegenerateFaces, reports[0].droppedDegenerateFaces) << r;
+    EXPECT_EQ(reports[r].boundaryEdges, reports[0].boundaryEdges) << r;
+    EXPECT_EQ(reports[r].nonManifoldEdges, reports[0].nonManifoldEdges) << r;
+    EXPECT_EQ(reports[r].nonManifoldVertices, reports[0].nonManifoldVertices) << r;
+    EXPECT_EQ(normals[r], normals[0]) << r;
+  }
+}
+
 // The parallel welding (cells sorted, partners looked up per vertex, the rule applied in index
 // order) against the sequential rule written out naively: vertex i merges into the lowest
 // earlier vertex within tolerance that was not itself merged. Clusters of copies at 0.3 and

@@ -37,14 +37,42 @@ struct CornerIndex {
   std::vector<uint32_t> offsets, corners;
 };
 
-CornerIndex cornerIndex(const std::vector<uint32_t>& tris, size_t vertexCount) {
+CornerIndex cornerIndex(const std::vector<uint32_t>& tris, size_t vertexCount, unsigned threads) {
   CornerIndex ci;
   ci.offsets.assign(vertexCount + 1, 0);
-  for (uint32_t v : tris) ++ci.offsets[v + 1];
-  for (size_t i = 0; i < vertexCount; ++i) ci.offsets[i + 1] += ci.offsets[i];
   ci.corners.resize(tris.size());
-  std::vector<uint32_t> fill(ci.offsets.begin(), ci.offsets.end() - 1);
-  for (size_t c = 0; c < tris.size(); ++c) ci.corners[fill[tris[c]]++] = uint32_t(c);
+  // One histogram of vertexCount counts per thread: at most as many threads as there are
+  // corners per vertex (≈ 6 on a closed mesh), so that they take no more than `corners`.
+  const unsigned tn = std::min(detail::resolveThreadCount(threads, tris.size(), 4096),
+                               static_cast<unsigned>(std::max<size_t>(1, tris.size() / std::max<size_t>(vertexCount, 1))));
+  if (tn == 1) {
+    for (uint32_t v : tris) ++ci.offsets[v + 1];
+    for (size_t i = 0; i < vertexCount; ++i) ci.offsets[i + 1] += ci.offsets[i];
+    std::vector<uint32_t> fill(ci.offsets.begin(), ci.offsets.end() - 1);
+    for (size_t c = 0; c < tris.size(); ++c) ci.corners[fill[tris[c]]++] = uint32_t(c);
+    return ci;
+  }
+  // The same counting sort with one histogram per contiguous range of corners: range t's
+  // corners of vertex v go after those of ranges 0..t−1, so the order stays ascending.
+  std::vector<std::vector<uint32_t>> count(tn);
+  detail::parallelRanges(tris.size(), tn, [&](unsigned t, size_t b, size_t e) {
+    count[t].assign(vertexCount, 0);
+    for (size_t c = b; c < e; ++c) ++count[t][tris[c]];
+  });
+  uint32_t at = 0;
+  for (size_t v = 0; v < vertexCount; ++v) {
+    ci.offsets[v] = at;
+    for (unsigned t = 0; t < tn; ++t) {
+      const uint32_t n = count[t][v];
+      count[t][v] = at;  // range t's first slot for v
+      at += n;
+    }
+  }
+  ci.offsets[vertexCount] = at;
+  detail::parallelRanges(tris.size(), tn, [&](unsigned t, size_t b, size_t e) {
+    std::vector<uint32_t>& fill = count[t];
+    for (size_t c = b; c < e; ++c) ci.corners[fill[tris[c]]++] = uint32_t(c);
+  });
   return ci;
 }
 
@@ -216,7 +244,7 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
 std::vector<glm::dvec3> angleWeightedNormals(const std::vector<glm::dvec3>& positions,
                                              const std::vector<uint32_t>& triangles,
                                              std::vector<uint8_t>* valid, unsigned threads) {
-  return angleWeightedNormals(positions, triangles, cornerIndex(triangles, positions.size()), valid, threads);
+  return angleWeightedNormals(positions, triangles, cornerIndex(triangles, positions.size(), threads), valid, threads);
 }
 
 namespace {
@@ -342,21 +370,40 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
       TriKey key;
       uint32_t face;
     };
-    std::vector<Keyed> keyed;
-    keyed.reserve(kept.size() / 3);
-    uint32_t degenerate = 0, duplicate = 0;
-    for (size_t f = 0; f < kept.size(); f += 3) {
-      uint32_t w[3] = {mesh.weldedIndex[kept[f]], mesh.weldedIndex[kept[f + 1]],
-                       mesh.weldedIndex[kept[f + 2]]};
-      glm::dvec3 a(mesh.positions[w[0]]), b(mesh.positions[w[1]]), c(mesh.positions[w[2]]);
-      double cross = glm::length(glm::cross(b - a, c - a));
-      if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2] || !(cross > minCross)) {
-        ++degenerate;
-        continue;
+    // Per contiguous range of faces, then laid end to end: the order of a sequential loop.
+    const size_t faceCount = kept.size() / 3;
+    const unsigned tf = detail::resolveThreadCount(options.threads, faceCount, 4096);
+    std::vector<std::vector<Keyed>> keyedParts(tf);
+    std::vector<uint32_t> degenerateParts(tf, 0);
+    detail::parallelRanges(faceCount, tf, [&](unsigned t, size_t fb, size_t fe) {
+      std::vector<Keyed>& out = keyedParts[t];
+      out.reserve(fe - fb);
+      for (size_t face = fb; face < fe; ++face) {
+        const size_t f = 3 * face;
+        uint32_t w[3] = {mesh.weldedIndex[kept[f]], mesh.weldedIndex[kept[f + 1]],
+                         mesh.weldedIndex[kept[f + 2]]};
+        glm::dvec3 a(mesh.positions[w[0]]), b(mesh.positions[w[1]]), c(mesh.positions[w[2]]);
+        double cross = glm::length(glm::cross(b - a, c - a));
+        if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2] || !(cross > minCross)) {
+          ++degenerateParts[t];
+          continue;
+        }
+        TriKey key{{w[0], w[1], w[2]}};
+        std::sort(key.v, key.v + 3);
+        out.push_back({key, uint32_t(face)});
       }
-      TriKey key{{w[0], w[1], w[2]}};
-      std::sort(key.v, key.v + 3);
-      keyed.push_back({key, uint32_t(f / 3)});
+    });
+    std::vector<Keyed> keyed;
+    uint32_t degenerate = 0, duplicate = 0;
+    {
+      size_t total = 0;
+      for (const auto& part : keyedParts) total += part.size();
+      keyed.reserve(total);
+      for (unsigned t = 0; t < tf; ++t) {
+        keyed.insert(keyed.end(), keyedParts[t].begin(), keyedParts[t].end());
+        degenerate += degenerateParts[t];
+        std::vector<Keyed>().swap(keyedParts[t]);
+      }
     }
     std::vector<Keyed> order = keyed;
     detail::parallelSort(
@@ -391,25 +438,38 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
     mesh.indices.swap(clean);
 
     // Topology on the welded faces.
+    const unsigned te = detail::resolveThreadCount(options.threads, mesh.indices.size(), 4096);
     std::vector<uint32_t> wtris(mesh.indices.size());
-    for (size_t i = 0; i < wtris.size(); ++i) wtris[i] = mesh.weldedIndex[mesh.indices[i]];
-    std::vector<uint64_t> edges;
-    edges.reserve(wtris.size());
-    for (size_t f = 0; f < wtris.size(); f += 3)
-      for (int k = 0; k < 3; ++k) edges.push_back(edgeKey(wtris[f + k], wtris[f + (k + 1) % 3]));
-    detail::parallelSort(edges.begin(), edges.end(), detail::resolveThreadCount(options.threads, edges.size(), 4096));
+    std::vector<uint64_t> edges(wtris.size());
+    detail::parallelFor(wtris.size() / 3, te, [&](size_t fb, size_t fe) {
+      for (size_t f = 3 * fb; f < 3 * fe; f += 3) {
+        for (int k = 0; k < 3; ++k) wtris[f + k] = mesh.weldedIndex[mesh.indices[f + k]];
+        for (int k = 0; k < 3; ++k) edges[f + k] = edgeKey(wtris[f + k], wtris[f + (k + 1) % 3]);
+      }
+    });
+    detail::parallelSort(edges.begin(), edges.end(), te);
+    // Runs of equal keys, counted per range; a range starts at the first run that begins in it.
+    std::vector<uint32_t> boundaryParts(te, 0), nonManifoldParts(te, 0);
+    detail::parallelRanges(edges.size(), te, [&](unsigned t, size_t b, size_t e) {
+      size_t i = b;
+      while (i > 0 && i < e && edges[i] == edges[i - 1]) ++i;  // the run began in an earlier range
+      while (i < e) {
+        size_t j = i;
+        while (j < edges.size() && edges[j] == edges[i]) ++j;
+        boundaryParts[t] += (j - i) == 1;
+        nonManifoldParts[t] += (j - i) > 2;
+        i = j;
+      }
+    });
     uint32_t boundary = 0, nonManifold = 0;
-    for (size_t i = 0; i < edges.size();) {
-      size_t j = i;
-      while (j < edges.size() && edges[j] == edges[i]) ++j;
-      boundary += (j - i) == 1;
-      nonManifold += (j - i) > 2;
-      i = j;
+    for (unsigned t = 0; t < te; ++t) {
+      boundary += boundaryParts[t];
+      nonManifold += nonManifoldParts[t];
     }
     rep.boundaryEdges = boundary;
     rep.nonManifoldEdges = nonManifold;
     // One corner index of the welded faces serves the fan count and the normals.
-    const CornerIndex around = cornerIndex(wtris, n);
+    const CornerIndex around = cornerIndex(wtris, n, options.threads);
     rep.nonManifoldVertices = countNonManifoldVertices(wtris, around, options.threads);
     if (boundary)
       addWarning(rep, plural(boundary, "boundary edge", "boundary edges") +
@@ -498,7 +558,7 @@ Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh, unsigned threads) {
       w.triangles[i] = w.vertexOf[mesh.indices[i]];
     }
     // Corner CSR, ascending corner order per vertex (a counting sort keeps it).
-    CornerIndex around = cornerIndex(w.triangles, m);
+    CornerIndex around = cornerIndex(w.triangles, m, threads);
     w.cornerOffsets = std::move(around.offsets);
     w.corners = std::move(around.corners);
     // Vertex adjacency from the corners: each range of vertices lists its neighbours on its
