@@ -60,12 +60,10 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
   auto target = lod_->addTargetSigma(graph, {gbuffer.curvature, sigmaMap});
   if (!target) return target.error();
   out.sigma = target->sigma;
-  ImageHandle tiles;
   if (params_.lod != LodMode::Off) {
     auto t = lod_->addScaleTiles(graph, target->choice);
     if (!t) return t.error();
-    tiles = *t;
-    out.lodTiles = tiles;
+    out.lodTiles = *t;
   }
   std::vector<PyramidLevelImages> pyramid;
   if (reduce_) {
@@ -85,7 +83,7 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
     if (lv.pyramid) {
       c = lv.pyramid->addTo(graph, {gbuffer.curvature, pyramid[static_cast<size_t>(lv.pyramid->level() - 1)]}).channels;
     } else {
-      auto o = lv.pass->addTo(graph, {gbuffer.curvature, gbuffer.normal, tiles, static_cast<int>(j)});
+      auto o = lv.pass->addTo(graph, {gbuffer.curvature, gbuffer.normal, out.lodTiles, static_cast<int>(j)});
       if (!o) return o.error();
       c = o->channels;
     }

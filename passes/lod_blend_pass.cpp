@@ -8,11 +8,11 @@
 namespace ar {
 
 namespace {
-constexpr uint32_t kMaxLevels = 8;
+constexpr uint32_t kMaxLevels = 8;  // validate() bounds params.scales to [2, 8]
 constexpr VkDescriptorType S = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
 constexpr VkDescriptorType kSigmaBindings[] = {S, S, S, S};  // curvature, map, σ, choice
 constexpr VkDescriptorType kTilesBindings[] = {S, S};
-constexpr VkDescriptorType kBlendBindings[] = {S, S, S, S, S, S, S, S, S, S};  // σ, 8 levels, out
+constexpr VkDescriptorType kBlendBindings[] = {S, S, S, S, S, S, S, S, S, S};  // the choice, 8 levels, out
 }
 
 TexelRect lodLevelRegion(const DescriptorParams& p, int level, uint32_t width, uint32_t height) {
@@ -58,8 +58,6 @@ Result<std::unique_ptr<LodBlendPass>> LodBlendPass::create(const VulkanContext& 
   std::unique_ptr<LodBlendPass> pass(new LodBlendPass());
   pass->params_ = params;
   if (params.lod != LodMode::Off) pass->scales_ = lodScales(params);
-  if (pass->scales_.size() > kMaxLevels)
-    return makeError(ErrorCode::InvalidArgument, "the LOD blend takes at most " + std::to_string(kMaxLevels) + " scales");
   for (uint32_t j = 0; j < kMaxLevels; ++j) {
     const size_t k = std::min<size_t>(j, pass->scales_.empty() ? 0 : pass->scales_.size() - 1);
     pass->sigmaPush_.logScale[j] = pass->scales_.empty() ? 0.0f : std::log(pass->scales_[k]);

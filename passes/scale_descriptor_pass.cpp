@@ -60,7 +60,7 @@ Result<void> ScaleDescriptorPass::setParams(const DescriptorParams& params) {
 
 void ScaleDescriptorPass::updateRegions() {
   if (!lodTiles_ || width_ == 0) return;  // full dispatches
-  vRegion_ = lodLevelRegion(params_, level_, width_, height_);
+  vRegion_ = lodLevelRegion(params_, hpush_.level, width_, height_);
   hRegion_ = vRegion_;
   if (vRegion_.x0 < vRegion_.x1) {
     // DescriptorV computes whole blocks of kFilterBlock rows (and columns in groups of 8),
@@ -82,7 +82,6 @@ Result<ScaleDescriptorPass::Outputs> ScaleDescriptorPass::addTo(RenderGraph& gra
     return makeError(ErrorCode::InvalidArgument, scaledName("DescriptorH", s) + ": the LOD blend is on but no tile mask was given");
   hpush_.level = in.lodLevel;
   vpush_.level = in.lodLevel;
-  level_ = in.lodLevel;
   width_ = graph.width();
   height_ = graph.height();
   updateRegions();

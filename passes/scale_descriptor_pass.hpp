@@ -92,7 +92,6 @@ private:
 
   bool lodTiles_ = false;
   DescriptorParams params_{};
-  int level_ = 0;
   uint32_t width_ = 0, height_ = 0;  // the graph's, known from addTo on
   TexelRect hRegion_{}, vRegion_{};
   HorizontalPush hpush_{};

@@ -274,6 +274,7 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
   Impl& im = *impl_;
   out.channels.resize(im.exports.size());
   for (size_t i = 0; i < im.exports.size(); ++i) out.channels[i].name = im.exports[i].channel;
+  out.styles.resize(im.styleOutputs.size());
   std::vector<uint32_t> done;
   auto readImage = [&](ImageHandle h) -> Result<void> {
     if (std::find(done.begin(), done.end(), h.index) != done.end()) return {};
@@ -291,26 +292,18 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
                                d.resize(pixels);
                                for (size_t k = 0; k < pixels; ++k) d[k] = src[k * comps + e.component];
                              }
-                             for (const auto& [style, sh] : im.styleOutputs) {
+                             for (size_t i = 0; i < im.styleOutputs.size(); ++i) {
+                               const auto& [style, sh] = im.styleOutputs[i];
                                if (sh.index != h.index) continue;
                                Image img = Image::filled(out.width, out.height, 3);
                                for (size_t k = 0; k < pixels; ++k)
                                  for (uint32_t c = 0; c < 3; ++c) img.pixels[k * 3 + c] = src[k * comps + c];
-                               out.styles.emplace_back(style, std::move(img));
+                               out.styles[i] = {style, std::move(img)};
                              }
                            });
   };
   for (const auto& e : im.exports) AR_TRY(readImage(e.image));
   for (const auto& so : im.styleOutputs) AR_TRY(readImage(so.second));
-  // Styles in the order of styleOutputs, whatever order their images were read in.
-  std::vector<std::pair<Style, Image>> ordered;
-  for (const auto& so : im.styleOutputs)
-    for (auto& st : out.styles)
-      if (st.first == so.first && st.second.width != 0) {
-        ordered.emplace_back(st.first, std::move(st.second));
-        break;
-      }
-  out.styles = std::move(ordered);
   for (const auto& ch : out.channels)
     for (float v : ch.data)
       if (!std::isfinite(v))

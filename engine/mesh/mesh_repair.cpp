@@ -45,15 +45,8 @@ CornerIndex cornerIndex(const std::vector<uint32_t>& tris, size_t vertexCount, u
   // corners per vertex (≈ 6 on a closed mesh), so that they take no more than `corners`.
   const unsigned tn = std::min(detail::resolveThreadCount(threads, tris.size(), 4096),
                                static_cast<unsigned>(std::max<size_t>(1, tris.size() / std::max<size_t>(vertexCount, 1))));
-  if (tn == 1) {
-    for (uint32_t v : tris) ++ci.offsets[v + 1];
-    for (size_t i = 0; i < vertexCount; ++i) ci.offsets[i + 1] += ci.offsets[i];
-    std::vector<uint32_t> fill(ci.offsets.begin(), ci.offsets.end() - 1);
-    for (size_t c = 0; c < tris.size(); ++c) ci.corners[fill[tris[c]]++] = uint32_t(c);
-    return ci;
-  }
-  // The same counting sort with one histogram per contiguous range of corners: range t's
-  // corners of vertex v go after those of ranges 0..t−1, so the order stays ascending.
+  // A counting sort with one histogram per contiguous range of corners: range t's corners of
+  // vertex v go after those of ranges 0..t−1, so the order stays ascending.
   std::vector<std::vector<uint32_t>> count(tn);
   detail::parallelRanges(tris.size(), tn, [&](unsigned t, size_t b, size_t e) {
     count[t].assign(vertexCount, 0);
