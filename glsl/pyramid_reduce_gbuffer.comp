@@ -3,6 +3,7 @@
 // m·S_α(k1), m·S_α(k2), m, m·n.x and m·n.y (background zero, selected, never multiplied, so
 // that garbage on the background cannot leak), reduced once (pyramid_reduce.glsl).
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 #include "ar_common.glsl"
 
 layout(set = 0, binding = 0, rgba32f) uniform readonly image2D uCurvature;  // (k1, k2, depth, m)

@@ -1,6 +1,7 @@
 #version 460
 // PyramidReducePass, level l → l + 1 (pyramid_reduce.glsl) of the five filter inputs.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 
 layout(set = 0, binding = 0, rgba32f) uniform readonly image2D uFinerF;  // (m·k̂1, m·k̂2, m, m·n.x)
 layout(set = 0, binding = 1, r32f) uniform readonly image2D uFinerG;     // m·n.y

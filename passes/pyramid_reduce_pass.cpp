@@ -49,11 +49,11 @@ std::vector<PyramidLevelImages> PyramidReducePass::addTo(RenderGraph& graph, Ima
                                                  KernelBinding::writes(2, li.inputs), KernelBinding::writes(3, li.normalY)};
     if (first) {
       push_.padOut = li.pad;
-      addComputePass(graph, scaledName("PyramidReduce", tag), fromGBuffer_, bindings, {li.inputs, 1, 1}, &push_, sizeof(GBufferPush));
+      addComputePass(graph, scaledName("PyramidReduce", tag), fromGBuffer_, bindings, {li.inputs, kPyramidReduceBlock, kPyramidReduceBlock}, &push_, sizeof(GBufferPush));
     } else {
       LevelPush& lp = levelPush_[static_cast<size_t>(l - 1)];
       lp = {out.back().pad, li.pad};
-      addComputePass(graph, scaledName("PyramidReduce", tag), fromLevel_, bindings, {li.inputs, 1, 1}, &lp, sizeof(LevelPush));
+      addComputePass(graph, scaledName("PyramidReduce", tag), fromLevel_, bindings, {li.inputs, kPyramidReduceBlock, kPyramidReduceBlock}, &lp, sizeof(LevelPush));
     }
     out.push_back(li);
   }

@@ -6,7 +6,8 @@
 ///     5–6: RGBA32F (m·S_α(k1), m·S_α(k2), m, m·n.x) and R32F m·n.y, ceil(w/2) × ceil(h/2);
 ///   "PyramidReduce[l]" makes level l from level l − 1 the same way.
 /// Each reduction is the binomial [1 4 6 4 1]/16 along x and y, clamp-to-edge, at the even
-/// pixels. Every scale filtered at level l reads the same images (one reduction per level
+/// pixels. An invocation makes a block of kPyramidReduceBlock² coarse pixels from the finer
+/// samples they share (glsl/pyramid_reduce.glsl). Every scale filtered at level l reads the same images (one reduction per level
 /// and frame). α is a record-time parameter, like the exact path's.
 
 #include <array>
@@ -20,6 +21,9 @@
 #include "passes/pyramid_taps.hpp"
 
 namespace ar {
+
+/// Coarse pixels per invocation along x and y: AR_REDUCE_BLOCK of glsl/pyramid_reduce.glsl.
+inline constexpr uint32_t kPyramidReduceBlock = 3;
 
 /// One level of the pyramid: ceil(w/2^l) × ceil(h/2^l) pixels plus a margin of `pad` on each
 /// side (coarse pixel i, from −pad, stored at i + pad), the margin filled from the G-buffer
