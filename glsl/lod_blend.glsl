@@ -1,22 +1,26 @@
 // Body of the LOD blend kernels (SPEC section 8): out = (1 − t)·v_j + t·v_{j+1} with the
-// per-pixel choice (j, t) that LodSigma wrote (lod_sigma.glsl). Only the levels with a non-zero
-// weight are loaded (v_j where t < 1, v_{j+1} where t > 0): the tile mask of
-// lod_scale_tiles.comp sets the same bits, and a level's descriptor kernels leave the other
-// pixels unwritten. The including kernel defines AR_LEVEL_FORMAT (the storage format of the
-// levels and of the output).
+// per-pixel choice (j, t) of lod_sigma.glsl, computed here. Only the levels with a non-zero
+// weight are loaded (v_j where t < 1, v_{j+1} where t > 0), and only those the tile mask holds
+// (lod_scale_tiles.glsl): a level's descriptor kernels leave the other pixels unwritten. The
+// mask holds both unless the two kernels' float evaluations of σ(p) differ, in their last bits,
+// across a level's border, where the weight left out is below that difference (the other
+// level then takes weight 1). The including kernel defines AR_LEVEL_FORMAT (the storage format of the
+// levels and of the output), and AR_SIGMA_MAP in the σ-map variants.
+#include "ar_lod_tiles.glsl"
+#include "lod_sigma.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
-// Unused level bindings repeat the last level.
-layout(set = 0, binding = 0, rg32f) uniform readonly image2D uChoice;  // (j, t)
-layout(set = 0, binding = 1, AR_LEVEL_FORMAT) uniform readonly image2D uLevel0;
-layout(set = 0, binding = 2, AR_LEVEL_FORMAT) uniform readonly image2D uLevel1;
-layout(set = 0, binding = 3, AR_LEVEL_FORMAT) uniform readonly image2D uLevel2;
-layout(set = 0, binding = 4, AR_LEVEL_FORMAT) uniform readonly image2D uLevel3;
-layout(set = 0, binding = 5, AR_LEVEL_FORMAT) uniform readonly image2D uLevel4;
-layout(set = 0, binding = 6, AR_LEVEL_FORMAT) uniform readonly image2D uLevel5;
-layout(set = 0, binding = 7, AR_LEVEL_FORMAT) uniform readonly image2D uLevel6;
-layout(set = 0, binding = 8, AR_LEVEL_FORMAT) uniform readonly image2D uLevel7;
-layout(set = 0, binding = 9, AR_LEVEL_FORMAT) uniform writeonly image2D uOut;
+// Bindings 0 and 1: lod_sigma.glsl. Unused level bindings repeat the last level.
+layout(set = 0, binding = 2, AR_LEVEL_FORMAT) uniform readonly image2D uLevel0;
+layout(set = 0, binding = 3, AR_LEVEL_FORMAT) uniform readonly image2D uLevel1;
+layout(set = 0, binding = 4, AR_LEVEL_FORMAT) uniform readonly image2D uLevel2;
+layout(set = 0, binding = 5, AR_LEVEL_FORMAT) uniform readonly image2D uLevel3;
+layout(set = 0, binding = 6, AR_LEVEL_FORMAT) uniform readonly image2D uLevel4;
+layout(set = 0, binding = 7, AR_LEVEL_FORMAT) uniform readonly image2D uLevel5;
+layout(set = 0, binding = 8, AR_LEVEL_FORMAT) uniform readonly image2D uLevel6;
+layout(set = 0, binding = 9, AR_LEVEL_FORMAT) uniform readonly image2D uLevel7;
+layout(set = 0, binding = 10, AR_LEVEL_FORMAT) uniform writeonly image2D uOut;
+layout(set = 0, binding = 11, r32f) uniform readonly image2D uTiles;
 
 vec4 arLevel(int j, ivec2 p) {
   switch (j) {
@@ -34,9 +38,12 @@ vec4 arLevel(int j, ivec2 p) {
 void main() {
   const ivec2 p = ivec2(gl_GlobalInvocationID.xy);
   if (any(greaterThanEqual(p, imageSize(uOut)))) return;
-  const vec2 c = imageLoad(uChoice, p).xy;
+  const uint bits = uint(imageLoad(uTiles, p / AR_LOD_TILE).x);
+  const vec2 c = arLodChoice(p);
   const int j = int(c.x);
-  const float t = c.y;
+  float t = c.y;
+  if (((bits >> uint(j)) & 1u) == 0u) t = 1.0;
+  if (((bits >> uint(j + 1)) & 1u) == 0u) t = 0.0;
   vec4 v = vec4(0.0);
   if (t < 1.0) v = arLevel(j, p) * (1.0 - t);
   if (t > 0.0) v += arLevel(j + 1, p) * t;

@@ -1,4 +1,14 @@
 #version 460
-// σ(p) alone, for a graph without the LOD blend (σ is still exportable); see lod_sigma.glsl.
+// LodSigma: σ(p) for every mode but the map (lod_sigma.glsl), stored R32F. Runs only where
+// something reads σ (an export): the tile mask and the blends compute what they need.
 #extension GL_GOOGLE_include_directive : require
 #include "lod_sigma.glsl"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(set = 0, binding = 2, r32f) uniform writeonly image2D uSigma;
+
+void main() {
+  const ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+  if (any(greaterThanEqual(p, imageSize(uSigma)))) return;
+  imageStore(uSigma, p, vec4(arTargetSigma(p)));
+}

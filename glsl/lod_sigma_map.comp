@@ -1,6 +1,14 @@
 #version 460
-// σ(p) and the blend's choice for every mode, the map included; see lod_sigma.glsl.
+// LodSigma for every mode, the σ map included (lod_sigma.comp, lod_sigma.glsl).
 #extension GL_GOOGLE_include_directive : require
 #define AR_SIGMA_MAP
-#define AR_LOD_CHOICE
 #include "lod_sigma.glsl"
+
+layout(local_size_x = 8, local_size_y = 8) in;
+layout(set = 0, binding = 2, r32f) uniform writeonly image2D uSigma;
+
+void main() {
+  const ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+  if (any(greaterThanEqual(p, imageSize(uSigma)))) return;
+  imageStore(uSigma, p, vec4(arTargetSigma(p)));
+}

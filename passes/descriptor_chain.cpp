@@ -57,11 +57,12 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
     return makeError(ErrorCode::InvalidArgument, "DescriptorChain::addTo needs the G-buffer's normal and curvature images");
   DescriptorImages out;
   // σ(p) and, with the blend on, its tile mask first: every exact scale's kernels read it.
-  auto target = lod_->addTargetSigma(graph, {gbuffer.curvature, sigmaMap});
+  const LodBlendPass::SigmaInputs sigmaInputs{gbuffer.curvature, sigmaMap};
+  auto target = lod_->addTargetSigma(graph, sigmaInputs);
   if (!target) return target.error();
-  out.sigma = target->sigma;
+  out.sigma = *target;
   if (params_.lod != LodMode::Off) {
-    auto t = lod_->addScaleTiles(graph, target->choice);
+    auto t = lod_->addScaleTiles(graph, sigmaInputs);
     if (!t) return t.error();
     out.lodTiles = *t;
   }
@@ -108,13 +109,13 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
     lambda.push_back(li.lambda);
     L.push_back(li.L);
   }
-  auto bS = lod_->addBlend(graph, "S", target->choice, S, VK_FORMAT_R32G32_SFLOAT);
+  auto bS = lod_->addBlend(graph, "S", sigmaInputs, out.lodTiles, S, VK_FORMAT_R32G32_SFLOAT);
   if (!bS) return bS.error();
-  auto bk = lod_->addBlend(graph, "k1s,k2s", target->choice, k, VK_FORMAT_R32G32_SFLOAT);
+  auto bk = lod_->addBlend(graph, "k1s,k2s", sigmaInputs, out.lodTiles, k, VK_FORMAT_R32G32_SFLOAT);
   if (!bk) return bk.error();
-  auto bl = lod_->addBlend(graph, "lambda", target->choice, lambda, VK_FORMAT_R32_SFLOAT);
+  auto bl = lod_->addBlend(graph, "lambda", sigmaInputs, out.lodTiles, lambda, VK_FORMAT_R32_SFLOAT);
   if (!bl) return bl.error();
-  auto bL = lod_->addBlend(graph, "L", target->choice, L, VK_FORMAT_R32_SFLOAT);
+  auto bL = lod_->addBlend(graph, "L", sigmaInputs, out.lodTiles, L, VK_FORMAT_R32_SFLOAT);
   if (!bL) return bL.error();
   out.S = *bS;
   out.smoothedCurvature = *bk;

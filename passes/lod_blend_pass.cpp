@@ -10,9 +10,11 @@ namespace ar {
 namespace {
 constexpr uint32_t kMaxLevels = 8;  // validate() bounds params.scales to [2, 8]
 constexpr VkDescriptorType S = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
-constexpr VkDescriptorType kSigmaBindings[] = {S, S, S, S};  // curvature, map, σ, choice
-constexpr VkDescriptorType kTilesBindings[] = {S, S};
-constexpr VkDescriptorType kBlendBindings[] = {S, S, S, S, S, S, S, S, S, S};  // the choice, 8 levels, out
+// Bindings 0 and 1 of every kernel: the curvature image (depth) and the σ map (glsl/lod_sigma.glsl).
+constexpr VkDescriptorType kSigmaBindings[] = {S, S, S};  // + σ
+constexpr VkDescriptorType kTilesBindings[] = {S, S, S};  // + the tile mask
+constexpr VkDescriptorType kBlendBindings[] = {S, S, S, S, S, S, S, S, S, S, S, S};  // + 8 levels, out, tiles
+constexpr uint32_t kBlendLevelBinding = 2, kBlendOutBinding = 2 + kMaxLevels, kBlendTilesBinding = 3 + kMaxLevels;
 }
 
 TexelRect lodLevelRegion(const DescriptorParams& p, int level, uint32_t width, uint32_t height) {
@@ -63,29 +65,24 @@ Result<std::unique_ptr<LodBlendPass>> LodBlendPass::create(const VulkanContext& 
     pass->sigmaPush_.logScale[j] = pass->scales_.empty() ? 0.0f : std::log(pass->scales_[k]);
   }
   AR_TRY(pass->setParams(params));
-  // The map variant is the only one with a map binding, the Off variant the only one without
-  // the choice (glsl/lod_sigma.glsl).
-  const char* sigmaShader = params.lod == LodMode::Off   ? "lod_sigma.comp"
-                            : params.lod == LodMode::Map ? "lod_sigma_map.comp"
-                                                         : "lod_sigma_choice.comp";
+  // The map variants are the only ones with a map binding (glsl/lod_sigma.glsl).
+  const bool map = params.lod == LodMode::Map;
   const SpecConstant levels[] = {{0, static_cast<uint32_t>(std::max<size_t>(pass->scales_.size(), 2))}};
-  auto sk = ComputeKernel::create(ctx, sigmaShader, kSigmaBindings, sizeof(SigmaPush), levels);
+  auto sk = ComputeKernel::create(ctx, map ? "lod_sigma_map.comp" : "lod_sigma.comp", kSigmaBindings, sizeof(SigmaPush),
+                                  levels);
   if (!sk) return sk.error();
   pass->sigmaKernel_ = std::move(*sk);
-  if (params.lod != LodMode::Off) {  // the choice variants: σ itself stored only if consumed
-    const SpecConstant lean[] = {levels[0], SpecConstant{1, 0}};
-    auto sl = ComputeKernel::create(ctx, sigmaShader, kSigmaBindings, sizeof(SigmaPush), lean);
-    if (!sl) return sl.error();
-    pass->sigmaLean_ = std::move(*sl);
-  }
   if (!pass->scales_.empty()) {
-    auto tk = ComputeKernel::create(ctx, "lod_scale_tiles.comp", kTilesBindings, 0);
+    auto tk = ComputeKernel::create(ctx, map ? "lod_scale_tiles_map.comp" : "lod_scale_tiles.comp", kTilesBindings,
+                                    sizeof(SigmaPush), levels);
     if (!tk) return tk.error();
     pass->tilesKernel_ = std::move(*tk);
     // Four blends per graph (S, k̂*, λ, L), shared between the two kernels.
-    auto rg = ComputeKernel::create(ctx, "lod_blend_rg.comp", kBlendBindings, 0);
+    auto rg = ComputeKernel::create(ctx, map ? "lod_blend_rg_map.comp" : "lod_blend_rg.comp", kBlendBindings,
+                                    sizeof(SigmaPush), levels);
     if (!rg) return rg.error();
-    auto r = ComputeKernel::create(ctx, "lod_blend_r.comp", kBlendBindings, 0);
+    auto r = ComputeKernel::create(ctx, map ? "lod_blend_r_map.comp" : "lod_blend_r.comp", kBlendBindings,
+                                   sizeof(SigmaPush), levels);
     if (!r) return r.error();
     pass->blendRG_ = std::move(*rg);
     pass->blendR_ = std::move(*r);
@@ -121,52 +118,70 @@ Result<void> LodBlendPass::setParams(const DescriptorParams& p) {
   s.focusRadius = p.focusRadius;
   s.sigmaMin = p.sigmaMin;
   s.sigmaMax = p.sigmaMax;
+  // Uniform mode: the choice is the host's, so that the tile mask and the blends read the same
+  // value (glsl/lod_sigma.glsl); the other modes compute it per pixel on the device.
+  s.uniformJ = 0.0f;
+  s.uniformT = 0.0f;
+  if (scales_.size() >= 2) {
+    const size_t m = scales_.size();
+    const double ls = std::clamp(std::log(double(p.sigma)), std::log(double(scales_.front())), std::log(double(scales_.back())));
+    size_t j = 0;
+    for (size_t k = 1; k + 1 < m; ++k)
+      if (std::log(double(scales_[k])) <= ls) j = k;
+    const double lj = std::log(double(scales_[j])), lj1 = std::log(double(scales_[j + 1]));
+    s.uniformJ = static_cast<float>(j);
+    s.uniformT = static_cast<float>(std::clamp((ls - lj) / (lj1 - lj), 0.0, 1.0));
+  }
   return {};
 }
 
-Result<LodBlendPass::TargetSigma> LodBlendPass::addTargetSigma(RenderGraph& graph, const SigmaInputs& in) {
-  if (params_.lod == LodMode::Map && !in.sigmaMap.valid())
-    return makeError(ErrorCode::InvalidArgument, "lod = map needs a sigma map image");
-  TargetSigma out;
-  out.sigma = graph.createImage("sigma", {VK_FORMAT_R32_SFLOAT});
-  const ImageHandle map = params_.lod == LodMode::Map ? in.sigmaMap : ImageHandle{};
-  std::vector<KernelBinding> bindings = {KernelBinding::reads(0, in.curvature), KernelBinding::writes(2, out.sigma)};
-  if (map.valid()) bindings.push_back(KernelBinding::reads(1, map));
-  if (!scales_.empty()) {
-    out.choice = graph.createImage("lodChoice", {VK_FORMAT_R32G32_SFLOAT});
-    bindings.push_back(KernelBinding::writes(3, out.choice));
-  }
-  LeanKernel lean;
-  if (out.choice.valid()) lean = {&sigmaLean_, {out.sigma}};
-  addComputePass(graph, "LodSigma", sigmaKernel_, std::move(bindings), {out.sigma}, &sigmaPush_, sizeof(SigmaPush),
-                 std::move(lean));
-  return out;
+std::vector<KernelBinding> LodBlendPass::sigmaBindings(const SigmaInputs& in) const {
+  std::vector<KernelBinding> b = {KernelBinding::reads(0, in.curvature)};
+  if (params_.lod == LodMode::Map) b.push_back(KernelBinding::reads(1, in.sigmaMap));
+  return b;
 }
 
-Result<ImageHandle> LodBlendPass::addScaleTiles(RenderGraph& graph, ImageHandle choice) {
-  if (scales_.empty() || !choice.valid())
-    return makeError(ErrorCode::InvalidArgument, "LodScaleTiles: the LOD blend is off");
+Result<ImageHandle> LodBlendPass::addTargetSigma(RenderGraph& graph, const SigmaInputs& in) {
+  if (params_.lod == LodMode::Map && !in.sigmaMap.valid())
+    return makeError(ErrorCode::InvalidArgument, "lod = map needs a sigma map image");
+  const ImageHandle sigma = graph.createImage("sigma", {VK_FORMAT_R32_SFLOAT});
+  std::vector<KernelBinding> bindings = sigmaBindings(in);
+  bindings.push_back(KernelBinding::writes(2, sigma));
+  addComputePass(graph, "LodSigma", sigmaKernel_, std::move(bindings), {sigma}, &sigmaPush_, sizeof(SigmaPush));
+  return sigma;
+}
+
+Result<ImageHandle> LodBlendPass::addScaleTiles(RenderGraph& graph, const SigmaInputs& in) {
+  if (scales_.empty()) return makeError(ErrorCode::InvalidArgument, "LodScaleTiles: the LOD blend is off");
+  if (params_.lod == LodMode::Map && !in.sigmaMap.valid())
+    return makeError(ErrorCode::InvalidArgument, "lod = map needs a sigma map image");
   const uint32_t w = (graph.width() + kLodTile - 1) / kLodTile, h = (graph.height() + kLodTile - 1) / kLodTile;
   const ImageHandle tiles = graph.createImage("lodTiles", {VK_FORMAT_R32_SFLOAT, w, h});
-  addComputePass(graph, "LodScaleTiles", tilesKernel_, {KernelBinding::reads(0, choice), KernelBinding::writes(1, tiles)},
-                 {tiles});
+  std::vector<KernelBinding> bindings = sigmaBindings(in);
+  bindings.push_back(KernelBinding::writes(2, tiles));
+  addComputePass(graph, "LodScaleTiles", tilesKernel_, std::move(bindings), {tiles}, &sigmaPush_, sizeof(SigmaPush));
   return tiles;
 }
 
-Result<ImageHandle> LodBlendPass::addBlend(RenderGraph& graph, const std::string& name, ImageHandle choice,
-                                           std::span<const ImageHandle> levels, VkFormat format) {
+Result<ImageHandle> LodBlendPass::addBlend(RenderGraph& graph, const std::string& name, const SigmaInputs& in,
+                                           ImageHandle tiles, std::span<const ImageHandle> levels, VkFormat format) {
   if (scales_.empty()) return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": the LOD blend is off");
   if (levels.size() != scales_.size())
     return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": " + std::to_string(levels.size()) +
                                                      " levels for " + std::to_string(scales_.size()) + " scales");
   if (format != VK_FORMAT_R32G32_SFLOAT && format != VK_FORMAT_R32_SFLOAT)
     return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": levels must be RG32F or R32F");
+  if (params_.lod == LodMode::Map && !in.sigmaMap.valid())
+    return makeError(ErrorCode::InvalidArgument, "lod = map needs a sigma map image");
+  if (!tiles.valid()) return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": needs the tile mask");
   ComputeKernel* kernel = format == VK_FORMAT_R32G32_SFLOAT ? &blendRG_ : &blendR_;
   const ImageHandle out = graph.createImage(name, {format});
-  std::vector<KernelBinding> bindings = {KernelBinding::reads(0, choice), KernelBinding::writes(1 + kMaxLevels, out)};
+  std::vector<KernelBinding> bindings = sigmaBindings(in);
+  bindings.push_back(KernelBinding::writes(kBlendOutBinding, out));
+  bindings.push_back(KernelBinding::reads(kBlendTilesBinding, tiles));
   for (uint32_t j = 0; j < kMaxLevels; ++j)  // unused bindings repeat the last level
-    bindings.push_back(KernelBinding::reads(1 + j, levels[std::min<size_t>(j, levels.size() - 1)]));
-  addComputePass(graph, "LodBlend." + name, *kernel, std::move(bindings), {out});
+    bindings.push_back(KernelBinding::reads(kBlendLevelBinding + j, levels[std::min<size_t>(j, levels.size() - 1)]));
+  addComputePass(graph, "LodBlend." + name, *kernel, std::move(bindings), {out}, &sigmaPush_, sizeof(SigmaPush));
   return out;
 }
 

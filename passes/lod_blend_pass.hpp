@@ -6,16 +6,22 @@
 ///   (σ_near at z_near to σ_far at z_far, smoothstep between; depth is the z channel of the
 ///   G-buffer's curvature image, a non-finite depth reads as far), `focus` (σ_min at the focus
 ///   point rising to σ_max at distance ≥ r) or `map` (a user R32F image of the graph's size).
-///   With LodMode::Off it writes params.sigma everywhere, so that σ is always exportable.
-///   With the blend on it also writes the blend's per-pixel choice (j, t) (RG32F): for the
-///   scales σ_j (fixed at creation, geometric from σ_min to σ_max), with σ(p) clamped to
-///   [σ_0, σ_{M−1}], the largest j ≤ M − 2 with σ_j ≤ σ and t = log(σ/σ_j)/log(σ_{j+1}/σ_j).
-/// - "LodScaleTiles": from the choice, per tile of kLodTile × kLodTile pixels, the bit mask of
-///   the levels the blends read there (bit j where t < 1, bit j + 1 where t > 0), R32F holding
-///   the mask as an exact integer. The descriptor kernels of level j skip the tiles without
-///   bit j (ScaleDescriptorPass), so each scale costs about the pixels that use it.
+///   With LodMode::Off it writes params.sigma everywhere, so that σ is always exportable. It
+///   runs only where something reads σ (an export): the other passes compute σ(p) themselves.
+/// - The blend's per-pixel choice (j, t): for the scales σ_j (fixed at creation, geometric
+///   from σ_min to σ_max), with σ(p) clamped to [σ_0, σ_{M−1}], the largest j ≤ M − 2 with
+///   σ_j ≤ σ and t = log(σ/σ_j)/log(σ_{j+1}/σ_j); in uniform mode computed on the host, in the
+///   others per pixel where it is used (glsl/lod_sigma.glsl).
+/// - "LodScaleTiles": per tile of kLodTile × kLodTile pixels, the bit mask of the levels the
+///   blends read there (bit j where t < 1, bit j + 1 where t > 0; in focus mode the levels of
+///   the σ interval of the tile, from two evaluations), R32F holding the mask as an exact
+///   integer. The descriptor kernels of level j skip the tiles without bit j
+///   (ScaleDescriptorPass), so each scale costs about the pixels that use it.
 /// - "LodBlend.<name>": (1 − t)·v_j + t·v_{j+1} for levels v_j, RG32F (S, k̂*) or R32F (λ, L).
-///   Only the levels with non-zero weight are read: those the tile mask asks for.
+///   Only the levels with non-zero weight that the tile mask holds are read (the mask and the
+///   blend compute σ(p) separately; where their last bits differ across a level's border the
+///   level left out has a weight below that difference and the other takes weight 1), so a
+///   blend never reads a texel its level's kernels skipped.
 ///
 /// The LOD mode may switch at record time among uniform, depth and focus (and every σ(p)
 /// parameter with it); Off, Map and the scales are part of the graph's configuration.
@@ -48,10 +54,6 @@ TexelRect lodLevelRegion(const DescriptorParams& params, int level, uint32_t wid
 
 class LodBlendPass {
 public:
-  struct TargetSigma {
-    ImageHandle sigma;   ///< R32F σ(p)
-    ImageHandle choice;  ///< RG32F (j, t) of the blend; invalid with LodMode::Off
-  };
   struct SigmaInputs {
     ImageHandle curvature;  ///< RGBA32F (k1, k2, depth, m): depth for LodMode::Depth
     ImageHandle sigmaMap;   ///< R32F σ values, required for LodMode::Map, ignored otherwise
@@ -60,19 +62,20 @@ public:
   /// Validates `params` and fixes the scales (lodScales(params) unless params.lod is Off).
   static Result<std::unique_ptr<LodBlendPass>> create(const VulkanContext& ctx, const DescriptorParams& params);
 
-  /// Declares "LodSigma" writing σ(p) (R32F) and, with the blend on, the blend's choice. For
-  /// LodMode::Map, `inputs.sigmaMap` must be valid (InvalidArgument otherwise).
-  Result<TargetSigma> addTargetSigma(RenderGraph& graph, const SigmaInputs& inputs);
+  /// Declares "LodSigma" writing σ(p) (R32F). For LodMode::Map (here and below),
+  /// `inputs.sigmaMap` must be valid (InvalidArgument otherwise).
+  Result<ImageHandle> addTargetSigma(RenderGraph& graph, const SigmaInputs& inputs);
 
-  /// Declares "LodScaleTiles" reading the choice and returning the tile mask, R32F of
-  /// ⌈width/kLodTile⌉ × ⌈height/kLodTile⌉. Refused with LodMode::Off.
-  Result<ImageHandle> addScaleTiles(RenderGraph& graph, ImageHandle choice);
+  /// Declares "LodScaleTiles" returning the tile mask, R32F of ⌈width/kLodTile⌉ ×
+  /// ⌈height/kLodTile⌉. Refused with LodMode::Off.
+  Result<ImageHandle> addScaleTiles(RenderGraph& graph, const SigmaInputs& inputs);
 
   /// Declares "LodBlend.<name>" blending `levels` (one per scale, in scale order, all of
-  /// `format`, VK_FORMAT_R32G32_SFLOAT or VK_FORMAT_R32_SFLOAT) with the per-pixel `choice`.
-  /// Refused with LodMode::Off, for a level count other than scales().size() or another format.
-  Result<ImageHandle> addBlend(RenderGraph& graph, const std::string& name, ImageHandle choice,
-                               std::span<const ImageHandle> levels, VkFormat format);
+  /// `format`, VK_FORMAT_R32G32_SFLOAT or VK_FORMAT_R32_SFLOAT) with the per-pixel choice,
+  /// reading only the levels that `tiles` (addScaleTiles()) holds. Refused with LodMode::Off,
+  /// for a level count other than scales().size(), another format or no tile mask.
+  Result<ImageHandle> addBlend(RenderGraph& graph, const std::string& name, const SigmaInputs& inputs,
+                               ImageHandle tiles, std::span<const ImageHandle> levels, VkFormat format);
 
   /// Takes the σ(p) parameters (and the uniform/depth/focus choice) for the next recordings.
   /// Refuses (InvalidArgument, nothing changed) invalid params and changes that need a new
@@ -89,14 +92,15 @@ private:
     float depthNear, depthFar, sigmaNear, sigmaFar;
     float focusX, focusY, focusRadius;
     float sigmaMin, sigmaMax;
-    float logScale[8];  // log σ_j, the last repeated up to 8
+    float uniformJ, uniformT;  // the choice in uniform mode
+    float logScale[8];         // log σ_j, the last repeated up to 8
   };
+  std::vector<KernelBinding> sigmaBindings(const SigmaInputs& inputs) const;
   LodBlendPass() = default;
 
   DescriptorParams params_{};
   std::vector<float> scales_;
   ComputeKernel sigmaKernel_, tilesKernel_, blendRG_, blendR_;
-  ComputeKernel sigmaLean_;  // with the blend on: stores the choice only, when nothing consumes σ
   SigmaPush sigmaPush_{};
 };
 

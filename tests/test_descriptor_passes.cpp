@@ -653,7 +653,8 @@ TEST(LodRegion, HoldsEveryPixelThatReadsTheLevel) {
 // With the blend on, a scale's descriptor kernels skip the 8×8 tiles no blend reads at that
 // scale (LodScaleTiles). Checked here: the mask against the levels SPEC section 8 reads at
 // each pixel's σ (every level with a weight is in it; nothing beyond what a 1e-5 shift of
-// log σ could read), every pixel of a masked-out tile of S_j still holds the poison (the work
+// log σ could read: in focus mode a tile takes the levels of its σ interval, which for this
+// focus point, on a pixel, adds none), every pixel of a masked-out tile of S_j still holds the poison (the work
 // was skipped), every pixel of a kept tile is written, and the blended channels against the
 // double reference, which the poison in skipped tiles would fail if a blend read it.
 TEST_F(GpuTest, LodTilesSkipTheScalesNoBlendReads) {
@@ -787,7 +788,7 @@ TEST_F(GpuTest, SetParamsChangesTheNextRecordingAndRefusesWhatNeedsANewGraph) {
   EXPECT_NE(c.error().message.find("sigma"), std::string::npos) << c.error().message;
 }
 
-// With only S exported, the exports' extra passes are culled.
+// With only S exported, the exports' extra passes (and LodSigma) are culled.
 TEST_F(GpuTest, UnexportedChannelsAreCulled) {
   const ref::GBuffer gb = freshGBuffer(16, 16, 7u);
   DescriptorParams p = testParams();
@@ -804,11 +805,12 @@ TEST_F(GpuTest, UnexportedChannelsAreCulled) {
   AR_ASSERT_OK(cg);
   const auto& passes = (*cg)->graph().passes();
   for (size_t i = 0; i < passes.size(); ++i) {
+    // σ(p) is computed where it is used (the tile mask, the blend): LodSigma only stores it.
     const bool exportBlend = passes[i].name.rfind("LodBlend.", 0) == 0 && passes[i].name != "LodBlend.S";
-    EXPECT_EQ(static_cast<bool>((*cg)->plan().culled[i]), exportBlend) << passes[i].name;
+    EXPECT_EQ(static_cast<bool>((*cg)->plan().culled[i]), exportBlend || passes[i].name == "LodSigma") << passes[i].name;
   }
   // What the lean kernels key on: a level's k̂*, λ and L are read only by the culled export
-  // blends, σ(p) by nobody; S by the live S blend, and the exported S by the host.
+  // blends, σ(p) by nobody (its pass is culled); S by the live S blend, and the exported S by the host.
   const DescriptorLevelImages& level = images->levels.front();
   EXPECT_FALSE((*cg)->isConsumed(level.smoothedCurvature));
   EXPECT_FALSE((*cg)->isConsumed(level.lambda));
@@ -818,8 +820,8 @@ TEST_F(GpuTest, UnexportedChannelsAreCulled) {
   EXPECT_TRUE((*cg)->isConsumed(images->S));
 }
 
-// With only S exported, DescriptorV and LodSigma run their lean kernels (k̂*, λ, L and σ not
-// stored): S must be what the full kernels give, to the bit, with and without LOD.
+// With only S exported, DescriptorV runs its lean kernel (k̂*, λ, L not stored) and LodSigma is
+// culled: S must be what the full graph gives, to the bit, with and without LOD.
 TEST_F(GpuTest, LeanKernelsGiveTheSameS) {
   const uint32_t seed = test::freshSeed();
   SCOPED_TRACE(test::seedTrace(seed));

@@ -1,5 +1,0 @@
-#version 460
-// σ(p) and the blend's choice for the uniform, depth and focus modes; see lod_sigma.glsl.
-#extension GL_GOOGLE_include_directive : require
-#define AR_LOD_CHOICE
-#include "lod_sigma.glsl"
