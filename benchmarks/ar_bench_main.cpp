@@ -254,7 +254,7 @@ int main(int argc, char** argv) {
   app.add_option("--filters", filters,
                  "exact and/or pyramid (the fast mode; rows where it changes no scale are skipped); default both")
       ->delimiter(',');
-  app.add_option("--pyramid-min-sigma", pyramidMinSigma, "The fast mode's pyramidMinSigma [2, 64] (default 4)")
+  app.add_option("--pyramid-min-sigma", pyramidMinSigma, "The fast mode's pyramidMinSigma [2, 64] (default 2)")
       ->check(CLI::Range(2.0f, 64.0f));
   app.add_option("--meshes", meshes, "Mesh list: scene-10k, scene-60k, scene-250k, scene-1m, bunny, or file paths")->delimiter(',');
   app.add_option("--styles", styles, "Style list: cel, cartoon, minimal, exaggerated, descriptor")->delimiter(',');

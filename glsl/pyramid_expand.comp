@@ -1,10 +1,13 @@
 #version 460
 // PyramidDescriptorPass, back at full resolution: the level's linear fields (pyramid_filter_v)
-// read at fine pixel p, i.e. at coarse position p / 2^l, by separable Catmull-Rom
-// interpolation (the level's margin holds the samples beyond the image), then SPEC sections 5–7 per pixel with the helpers of the exact
-// path (ar_common.glsl), writing what descriptor_vertical.comp writes:
+// read at fine pixel p, i.e. at coarse position p / 2^l, by separable quintic Lagrange
+// interpolation over coarse offsets −2 .. 3 (passes/pyramid_taps.hpp, whose kernels are fitted
+// through it; the level's margin holds the samples beyond the image), then SPEC sections 5–7
+// per pixel with the helpers of the exact path (ar_common.glsl), writing what
+// descriptor_vertical.comp writes:
 //   k̂* RG32F, λ R32F, L R32F, S RG32F.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 #include "ar_common.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
@@ -25,15 +28,21 @@ layout(push_constant) uniform Push {
   int pad;            // the level's margin: coarse pixel i is stored at i + pad
 } pc;
 
-// Catmull-Rom weights of the samples at offsets −1, 0, 1, 2 for a position t ∈ [0, 1).
-vec4 arCatmullRom(float t) {
-  const float t2 = t * t, t3 = t2 * t;
-  return 0.5 * vec4(-t + 2.0 * t2 - t3, 2.0 - 5.0 * t2 + 3.0 * t3, t + 4.0 * t2 - 3.0 * t3, t3 - t2);
+// Quintic Lagrange weights of the samples at offsets −2 .. 3 for a position t ∈ [0, 1)
+// (pyramidInterpolationWeights()).
+const int kTaps = 6;
+void arInterpolationWeights(float t, out float w[kTaps]) {
+  [[unroll]] for (int q = 0; q < kTaps; ++q) {
+    float v = 1.0;
+    [[unroll]] for (int m = 0; m < kTaps; ++m)
+      if (m != q) v *= (t - float(m - 2)) / float(q - m);
+    w[q] = v;
+  }
 }
 
 // One invocation per 2×2 block of fine pixels: the block lies in one coarse cell (cells are
-// 2^l ≥ 2 pixels wide), so its four pixels share the 4×4 coarse neighbourhood, loaded once
-// (8 texel loads per pixel instead of 32). Rows are taken one at a time: the two x phases'
+// 2^l ≥ 2 pixels wide), so its four pixels share the 6×6 coarse neighbourhood, loaded once
+// (18 texel loads per pixel instead of 72). Rows are taken one at a time: the two x phases'
 // row sums, then each pixel's accumulation with its y weight.
 void arFinish(ivec2 p, vec4 fields, vec4 grad) {
   const float m = imageLoad(uCurvature, p).w;
@@ -56,15 +65,18 @@ void main() {
   const ivec2 cell = p0 >> AR_LEVEL;
   const vec2 t0 = vec2(p0 - (cell << AR_LEVEL)) / float(1 << AR_LEVEL);
   const float step = 1.0 / float(1 << AR_LEVEL);
-  const vec4 wx0 = arCatmullRom(t0.x), wx1 = arCatmullRom(t0.x + step);
-  const vec4 wy0 = arCatmullRom(t0.y), wy1 = arCatmullRom(t0.y + step);
+  float wx0[kTaps], wx1[kTaps], wy0[kTaps], wy1[kTaps];
+  arInterpolationWeights(t0.x, wx0);
+  arInterpolationWeights(t0.x + step, wx1);
+  arInterpolationWeights(t0.y, wy0);
+  arInterpolationWeights(t0.y + step, wy1);
   const ivec2 base = cell + pc.pad;
   vec4 f00 = vec4(0.0), f10 = vec4(0.0), f01 = vec4(0.0), f11 = vec4(0.0);
   vec4 g00 = vec4(0.0), g10 = vec4(0.0), g01 = vec4(0.0), g11 = vec4(0.0);
-  for (int j = 0; j < 4; ++j) {
+  for (int j = 0; j < kTaps; ++j) {
     vec4 rf0 = vec4(0.0), rf1 = vec4(0.0), rg0 = vec4(0.0), rg1 = vec4(0.0);
-    for (int i = 0; i < 4; ++i) {
-      const ivec2 q = clamp(base + ivec2(i - 1, j - 1), ivec2(0), coarse - 1);
+    for (int i = 0; i < kTaps; ++i) {
+      const ivec2 q = clamp(base + ivec2(i - 2, j - 2), ivec2(0), coarse - 1);
       const vec4 f = imageLoad(uFields, q), g = imageLoad(uGradients, q);
       rf0 += wx0[i] * f;
       rf1 += wx1[i] * f;

@@ -6,7 +6,8 @@
 ///     RGBA32F (Σ m·k̂1·g, Σ m·k̂2·g, Σ m·g, 0) and RGBA32F (a1 ⊗ g', a1 ⊗ g, a2 ⊗ g', a2 ⊗ g);
 ///   "PyramidV[σ]" along y: the linear fields RGBA32F (g ⊗ m·k̂1, g ⊗ m·k̂2, g ⊗ m, 0) and
 ///     RGBA32F (∂x a1, ∂y a1, ∂x a2, ∂y a2) at the level's size;
-///   "PyramidExpand[σ]" reads both at every full-resolution pixel p (Catmull-Rom at p/2^l) and
+///   "PyramidExpand[σ]" reads both at every full-resolution pixel p (quintic interpolation at
+///     p/2^l over coarse offsets −2 .. 3, pyramidInterpolationWeights()) and
 ///     writes, as ScaleDescriptorPass does, k̂* (RG32F), λ (R32F), L (R32F) and S (RG32F), with
 ///     the same per-pixel helpers (m(p) from the G-buffer).
 /// σ and l are fixed at creation; α is the reduction's, γ, αL, β and ε are record-time
@@ -50,8 +51,8 @@ public:
   float sigma() const { return sigma_; }
   int level() const { return level_; }
   /// How far beyond the image (in level pixels) this scale reads its level: the coarse
-  /// kernels' radius plus the interpolation's two.
-  int margin() const { return taps_->radius() + 2; }
+  /// kernels' radius plus the interpolation's three.
+  int margin() const { return taps_->radius() + 3; }
 
 private:
   struct ExpandPush {

@@ -18,6 +18,17 @@ unsigned pyramidLevelSize(unsigned size, int level) {
   return (size + step - 1) / step;
 }
 
+std::array<double, kPyramidInterpolationTaps> pyramidInterpolationWeights(double t) {
+  std::array<double, kPyramidInterpolationTaps> w{};
+  for (int q = 0; q < kPyramidInterpolationTaps; ++q) {
+    double v = 1.0;
+    for (int m = 0; m < kPyramidInterpolationTaps; ++m)
+      if (m != q) v *= (t - double(m - 2)) / double(q - m);
+    w[size_t(q)] = v;
+  }
+  return w;
+}
+
 std::vector<double> pyramidPrefilter(int level) {
   static constexpr double b[5] = {1 / 16.0, 4 / 16.0, 6 / 16.0, 4 / 16.0, 1 / 16.0};
   std::vector<double> p = {1.0};
@@ -37,27 +48,48 @@ std::vector<double> pyramidPrefilter(int level) {
 namespace {
 
 // Least squares min |B c − target|² subject to m·c = 1, through its KKT system (n + 1
-// unknowns), by Gaussian elimination with partial pivoting. n ≤ 2·100 + 1: small.
+// unknowns), by Gaussian elimination with partial pivoting. n ≤ 2·100 + 1: small. The rows of
+// B are the fine-domain kernels at every phase of the expansion: fitting the sample positions
+// alone (phase 0) left the interpolated pixels 3–5× further off S (2026-12-21: a coarse σ of
+// 2 level pixels, max |ΔS| 0.009–0.015 against 0.002–0.005 with the phases and the quintic).
 std::vector<double> constrainedFit(int level, int rc, const std::vector<double>& target, bool derivative) {
   const std::vector<double> P = pyramidPrefilter(level);
   const int half = static_cast<int>(P.size() / 2), step = 1 << level;
   const int r = static_cast<int>(target.size() / 2);
-  const int span = std::max(r, rc * step + half);
+  const int span = std::max(r, rc * step + half) + 3 * step;
   const int n = 2 * rc + 1, k = n + 1;
   auto basis = [&](int t, int u) {  // column t (−rc..rc) at fine offset u
     const int v = u - t * step;
     return v >= -half && v <= half ? P[static_cast<size_t>(v + half)] : 0.0;
   };
+  // Every phase of the expansion (fine pixel 2^l·i + ph reads coarse pixels i − 2 .. i + 3
+  // with the weights of ph / 2^l), equally weighted: the kernel the fine image sees at phase ph
+  // is Σ_q w_q(ph/2^l)·K(u + (q − 2)·2^l − ph), and each should match the target.
+  const int phases = step;
   std::vector<double> A(static_cast<size_t>(k * k), 0.0), rhs(static_cast<size_t>(k), 0.0);
-  for (int u = -span; u <= span; ++u) {
-    const double tg = u >= -r && u <= r ? target[static_cast<size_t>(u + r)] : 0.0;
-    const double moment = derivative ? -double(u) : 1.0;
-    for (int i = 0; i < n; ++i) {
-      const double bi = basis(i - rc, u);
-      if (bi == 0.0) continue;
-      rhs[static_cast<size_t>(i)] += bi * tg;
-      A[static_cast<size_t>(i * k + n)] += bi * moment;  // constraint row/column
-      for (int j = 0; j < n; ++j) A[static_cast<size_t>(i * k + j)] += bi * basis(j - rc, u);
+  std::vector<double> b(static_cast<size_t>(n));
+  for (int ph = 0; ph < phases; ++ph) {
+    const std::array<double, kPyramidInterpolationTaps> w = pyramidInterpolationWeights(double(ph) / step);
+    for (int u = -span; u <= span; ++u) {
+      const double tg = u >= -r && u <= r ? target[static_cast<size_t>(u + r)] : 0.0;
+      const double moment = derivative ? -double(u) : 1.0;
+      bool any = false;
+      for (int i = 0; i < n; ++i) {
+        double bi = 0.0;
+        if (ph == 0) bi = basis(i - rc, u);
+        else
+          for (int q = 0; q < kPyramidInterpolationTaps; ++q) bi += w[size_t(q)] * basis(i - rc, u + (q - 2) * step - ph);
+        b[static_cast<size_t>(i)] = bi;
+        any = any || bi != 0.0;
+      }
+      if (!any) continue;
+      for (int i = 0; i < n; ++i) {
+        const double bi = b[static_cast<size_t>(i)];
+        if (bi == 0.0) continue;
+        rhs[static_cast<size_t>(i)] += bi * tg;
+        if (ph == 0) A[static_cast<size_t>(i * k + n)] += bi * moment;  // constraint row/column
+        for (int j = 0; j < n; ++j) A[static_cast<size_t>(i * k + j)] += bi * b[static_cast<size_t>(j)];
+      }
     }
   }
   for (int i = 0; i < n; ++i) A[static_cast<size_t>(n * k + i)] = A[static_cast<size_t>(i * k + n)];

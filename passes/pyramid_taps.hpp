@@ -7,18 +7,30 @@
 /// along x and y (clamp-to-edge) and keeps the even samples, so coarse pixel i stands at fine
 /// pixel 2^l·i and the whole chain is one fine-domain kernel P_l (pyramidPrefilter()).
 /// A coarse kernel c applied at level l acts on the fine image as K(u) = Σ_t c(t)·P_l(u − 2^l t).
-/// designPyramidKernels() chooses c, in least squares over u, so that K matches SPEC
-/// section 4's truncated kernel g (or g') of the scale σ, subject to Σ_u K(u) = 1 for the
+/// Back at full resolution, fine pixel 2^l·i + ph reads coarse pixels i − 2 .. i + 3 with the
+/// quintic Lagrange weights of t = ph/2^l (pyramidInterpolationWeights()), so at phase ph the
+/// fine image sees K_ph(u) = Σ_q w_q(t)·K(u + (q − 2)·2^l − ph).
+/// designPyramidKernels() chooses c, in least squares over u and every phase ph, so that K_ph
+/// matches SPEC section 4's truncated kernel g (or g') of the scale σ, subject to Σ_u K(u) = 1 for the
 /// smoothing and the ramp response Σ_u −u·K(u) = 1 for the derivative (so a derivative
 /// comes out per fine pixel, as SPEC's). Matching the truncated kernel matters: an ideal,
 /// untruncated Gaussian already differs from SPEC's 3σ-truncated one by up to 0.04 in S
 /// (docs/PERFORMANCE.md), five times the fast mode's budget.
+#include <array>
 #include <vector>
 
 namespace ar {
 
-/// The most reductions the fast mode uses (σ = 64 at pyramidMinSigma 4).
+/// The most reductions the fast mode uses (σ ≥ 32 at pyramidMinSigma 2).
 inline constexpr int kPyramidMaxLevel = 4;
+
+/// Coarse samples per axis of the expansion's interpolation: offsets −2 .. 3 around the cell.
+inline constexpr int kPyramidInterpolationTaps = 6;
+
+/// The quintic Lagrange weights of the coarse samples at offsets −2 .. 3 for a position
+/// t ∈ [0, 1) inside the cell (exact for polynomials of degree 5; t = 0 gives the sample).
+/// glsl/pyramid_expand.comp evaluates the same products in float.
+std::array<double, kPyramidInterpolationTaps> pyramidInterpolationWeights(double t);
 
 /// The level a scale is filtered at: the largest l ≤ kPyramidMaxLevel with
 /// σ / 2^l ≥ minCoarseSigma (0 = exact, at full resolution).

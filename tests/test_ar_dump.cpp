@@ -161,7 +161,7 @@ TEST(ArDump, CompressionChoicesKeepTheDataAndTheStageBreakdownIsPrinted) {
 // it, and S stays within the mode's budget (max |ΔS| ≤ 0.01) of the exact frame.
 TEST(ArDump, PyramidFilterStaysWithinItsBudgetOnRealMeshes) {
   for (const char* mesh : {"meshes/stanford-bunny.obj", "meshes/fandisk.obj", "gltf/suzanne.gltf"}) {
-    for (const char* sigma : {"8", "16"}) {
+    for (const char* sigma : {"4", "8", "16"}) {
       std::vector<ar::ExrFrame> frames;
       for (const char* filter : {"exact", "pyramid"}) {
         const std::string dir = tempDir("pyramid");
@@ -176,7 +176,7 @@ TEST(ArDump, PyramidFilterStaysWithinItsBudgetOnRealMeshes) {
         EXPECT_EQ(std::get<std::string>(a->value), filter);
         const ar::ExrAttribute* m = f->attribute("ar.pyramidMinSigma");
         ASSERT_NE(m, nullptr);
-        EXPECT_EQ(std::get<float>(m->value), 4.0f);
+        EXPECT_EQ(std::get<float>(m->value), 2.0f);
         frames.push_back(std::move(*f));
         fs::remove_all(dir);
       }

@@ -426,7 +426,7 @@ TEST_F(CApiTest, PyramidFilterAndTheFirstVersionOfDescriptorParams) {
   ArDescriptorParams dp;
   arDefaultDescriptorParams(&dp);
   EXPECT_EQ(dp.filter, AR_FILTER_EXACT);
-  EXPECT_EQ(dp.pyramidMinSigma, 4.0f);
+  EXPECT_EQ(dp.pyramidMinSigma, 2.0f);
   dp.sigma = 8.0f;
   auto passesOf = [&](const ArDescriptorParams& p, ArResult* created) {
     ArViewCreateInfo vi = AR_VIEW_CREATE_INFO_INIT;
@@ -457,7 +457,8 @@ TEST_F(CApiTest, PyramidFilterAndTheFirstVersionOfDescriptorParams) {
   ASSERT_EQ(r, AR_SUCCESS) << arGetLastError(c);
   ArDescriptorParams fast = dp;
   fast.filter = AR_FILTER_PYRAMID;
-  EXPECT_EQ(passesOf(fast, &r), exact + 2);
+  // σ = 8 on level 2: PyramidReduce[1], [2], PyramidH, V, Expand instead of DescriptorH, V.
+  EXPECT_EQ(passesOf(fast, &r), exact + 3);
   ASSERT_EQ(r, AR_SUCCESS) << arGetLastError(c);
   ArDescriptorParams old = fast;
   old.structSize = static_cast<uint32_t>(offsetof(ArDescriptorParams, filter));

@@ -162,7 +162,7 @@ TEST_F(GpuTest, PyramidModeMatchesItsDoublePrecisionReference) {
   };
   const uint32_t seed = test::freshSeed();
   SCOPED_TRACE(test::seedTrace(seed));
-  for (C c : {C{61, 47, 8.0f, 1}, C{70, 41, 16.0f, 2}, C{9, 5, 8.0f, 1}}) {
+  for (C c : {C{61, 47, 4.0f, 1}, C{70, 41, 16.0f, 3}, C{9, 5, 8.0f, 2}}) {
     SCOPED_TRACE(std::to_string(c.w) + "x" + std::to_string(c.h) + " sigma " + std::to_string(c.sigma));
     const ref::GBuffer gb = test::contractGBuffer(test::randomGBuffer(c.w, c.h, seed));
     const DescriptorParams p = pyramidParams(c.sigma);
@@ -179,8 +179,8 @@ TEST_F(GpuTest, PyramidModeMatchesItsDoublePrecisionReference) {
     std::printf("pyramid GPU vs reference %dx%d sigma %g: k %.2e %.2e lambda %.2e L %.2e S %.2e %.2e\n", c.w, c.h,
                 double(c.sigma), k1.err, k2.err, lam.err, L.err, sx.err, sy.err);
     // Float32 against double: each linear field is a sum of at most 25·l (reductions) +
-    // 2·(2Rc + 1) (filters, Rc ≤ 14 here) + 16 (interpolation) terms of magnitude ≤ 1.3, so
-    // it errs by ≤ ~100·u·1.3 ≈ 8e-6, and k̂*, L and S (ratios, tanh and combine of them,
+    // 2·(2Rc + 1) (filters, Rc ≤ 14 here) + 36 (interpolation) terms of magnitude ≤ 1.3
+    // (the quintic weights sum to 1, |w| ≤ 1.2), so it errs by ≤ ~200·u·1.3 ≈ 2e-5 at worst, and k̂*, L and S (ratios, tanh and combine of them,
     // all ≤ 1) by the same order; measured 1–4e-7. λ is tiny on these inputs (|∇a| ~ 0.01):
     // measured below 1e-9.
     for (const Worst* w : {&k1, &k2, &lam, &L, &sx, &sy}) EXPECT_TRUE(w->finite);
@@ -208,7 +208,7 @@ TEST_F(GpuTest, PyramidModeStaysWithinItsBudgetOfTheExactForm) {
   cases.push_back({"sphere", test::contractGBuffer(test::sphereGBuffer(96, 80, 45.0, 38.0, 30.0, 0.5))});
   cases.push_back({"cylinder", test::contractGBuffer(test::cylinderGBuffer(96, 80, 50.0, 24.0))});
   cases.push_back({"random", test::contractGBuffer(test::randomGBuffer(96, 80, seed))});
-  for (float sigma : {8.0f, 16.0f}) {
+  for (float sigma : {4.0f, 8.0f, 16.0f}) {
     for (const G& c : cases) {
       SCOPED_TRACE(std::string(c.name) + " sigma " + std::to_string(sigma));
       const DescriptorParams p = pyramidParams(sigma);
@@ -223,9 +223,9 @@ TEST_F(GpuTest, PyramidModeStaysWithinItsBudgetOfTheExactForm) {
   }
 }
 
-// Through the LOD blend (SPEC section 8, focus mode): scales 1, 2, 4, 8, of which only 8 is
-// filtered on level 1 at the default pyramidMinSigma; with pyramidMinSigma 2, 4 goes to level 1
-// and 8 to level 2 (outside the budget, measured and printed, bounded loosely).
+// Through the LOD blend (SPEC section 8, focus mode): scales 1, 2, 4, 8, of which 4 is filtered
+// on level 1 and 8 on level 2 at the default pyramidMinSigma (2); with pyramidMinSigma 4 only 8,
+// on level 1. Both within the budget.
 TEST_F(GpuTest, PyramidModeThroughTheLodBlend) {
   const uint32_t seed = test::freshSeed();
   SCOPED_TRACE(test::seedTrace(seed));
@@ -255,7 +255,7 @@ TEST_F(GpuTest, PyramidModeThroughTheLodBlend) {
       worst = std::max(worst, double(std::abs(f->S[i] - e->S[i])));
     }
     std::printf("pyramid LOD (min sigma %g) vs exact LOD: max |dS| %.4f\n", double(minSigma), worst);
-    EXPECT_LE(worst, minSigma == 4.0f ? 0.01 : 0.05);
+    EXPECT_LE(worst, 0.01);
   }
   // The filtering is fixed by the graph: a chain refuses to switch it at record time.
   auto chain = DescriptorChain::create(ctx(), exact);

@@ -43,8 +43,8 @@ enum class FilterMode : int {
   /// Fast mode for large scales: a scale σ ≥ 2·pyramidMinSigma is filtered on a copy of the
   /// G-buffer's filter inputs reduced l times by 2 (binomial 5-tap prefilter, l the most
   /// with σ/2^l ≥ pyramidMinSigma, at most 4), with coarse kernels designed so that the whole
-  /// (prefilter ∘ coarse kernel) matches SPEC's truncated g and g' in least squares, then
-  /// read back at full resolution by Catmull-Rom interpolation before the per-pixel steps
+  /// (prefilter ∘ coarse kernel ∘ interpolation) matches SPEC's truncated g and g' in least
+  /// squares, then read back at full resolution by quintic interpolation before the per-pixel steps
   /// (sections 5–7, unchanged). Smaller scales stay exact. Error against Exact: measured and
   /// stated in docs/PERFORMANCE.md ("Pyramid fast mode").
   Pyramid = 1,
@@ -124,9 +124,10 @@ struct DescriptorParams {
   /// Exact (default) or the pyramid fast mode, for the single scale and every LOD scale.
   FilterMode filter = FilterMode::Exact;
   /// FilterMode::Pyramid: the smallest σ, in pixels of the reduced level, that a scale is
-  /// filtered at. Range [2, 64] **(choice)**; default 4, the smallest that keeps
-  /// max |ΔS| ≤ 0.01 against Exact on the measured scenes (docs/PERFORMANCE.md).
-  float pyramidMinSigma = 4.0f;
+  /// filtered at. Range [2, 64] **(choice)**; default 2 (σ = 4 on level 1, 8 on level 2):
+  /// max |ΔS| ≤ 0.005 against Exact on the measured scenes, within the mode's budget of 0.01
+  /// (docs/PERFORMANCE.md); below 2 the interpolation error grows past it.
+  float pyramidMinSigma = 2.0f;
 };
 
 /// Allowed range of σ (SPEC section 4), shared by sigma, sigmaMin/Max and sigmaNear/Far.

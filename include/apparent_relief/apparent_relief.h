@@ -258,7 +258,7 @@ typedef struct ArDescriptorParams {
   float focusRadius;                    /**< AR_LOD_FOCUS: radius where σ reaches sigmaMax; default 256 */
   /* Added in 0.2: a struct whose structSize ends before here (a 0.1 host) gets their defaults. */
   ArFilterMode filter;                  /**< default AR_FILTER_EXACT; fixed when the view is created */
-  float pyramidMinSigma;                /**< AR_FILTER_PYRAMID: smallest σ at a reduced level, [2, 64]; default 4 */
+  float pyramidMinSigma;                /**< AR_FILTER_PYRAMID: smallest σ at a reduced level, [2, 64]; default 2 */
 } ArDescriptorParams;
 
 typedef struct ArStyleParams {

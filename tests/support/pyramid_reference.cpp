@@ -30,22 +30,19 @@ ImageD transpose(const ImageD& f) {
   return o;
 }
 
-double catmullRom(const double p[4], double t) {
-  return 0.5 * (2 * p[1] + (-p[0] + p[2]) * t + (2 * p[0] - 5 * p[1] + 4 * p[2] - p[3]) * t * t +
-                (-p[0] + 3 * p[1] - 3 * p[2] + p[3]) * t * t * t);
-}
-
-// Catmull-Rom at coarse position (x / 2^l + offset, y / 2^l + offset).
+// The expansion's quintic Lagrange interpolation (pyramidInterpolationWeights()) at coarse
+// position (x / 2^l + offset, y / 2^l + offset).
 double sampleAt(const ImageD& c, int x, int y, int ch, int level, int offset) {
   const int cx = x >> level, cy = y >> level, bx = cx + offset, by = cy + offset;
   const double tx = double(x - (cx << level)) / double(1 << level), ty = double(y - (cy << level)) / double(1 << level);
-  double rows[4];
-  for (int j = 0; j < 4; ++j) {
-    const double p[4] = {c.clamped(bx - 1, by - 1 + j, ch), c.clamped(bx, by - 1 + j, ch), c.clamped(bx + 1, by - 1 + j, ch),
-                         c.clamped(bx + 2, by - 1 + j, ch)};
-    rows[j] = catmullRom(p, tx);
+  const auto wx = pyramidInterpolationWeights(tx), wy = pyramidInterpolationWeights(ty);
+  double v = 0.0;
+  for (int j = 0; j < kPyramidInterpolationTaps; ++j) {
+    double row = 0.0;
+    for (int i = 0; i < kPyramidInterpolationTaps; ++i) row += wx[size_t(i)] * c.clamped(bx - 2 + i, by - 2 + j, ch);
+    v += wy[size_t(j)] * row;
   }
-  return catmullRom(rows, ty);
+  return v;
 }
 
 } // namespace

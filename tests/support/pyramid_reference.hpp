@@ -4,8 +4,9 @@
 /// passes/pyramid_taps.hpp), written from that description: the five filter inputs on the
 /// G-buffer extended by clamp-to-edge (far beyond what any filter reads), `level` binomial
 /// reductions (even samples), the designed coarse kernels
-/// (designPyramidKernels(), whose match to SPEC's kernels is tested on its own), Catmull-Rom
-/// reconstruction at fine pixel p (coarse position p / 2^l), then sections 5–7
+/// (designPyramidKernels(), whose match to SPEC's kernels is tested on its own), quintic
+/// Lagrange reconstruction at fine pixel p (coarse position p / 2^l, the weights of
+/// pyramidInterpolationWeights()), then sections 5–7
 /// per pixel with the reference's own helpers. Level 0 is descriptorAtScale() itself.
 #include "tests/support/reference.hpp"
 
