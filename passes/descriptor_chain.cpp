@@ -82,7 +82,10 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
     li.sigma = lv.sigma;
     ScaleChannelImages c;
     if (lv.pyramid) {
-      c = lv.pyramid->addTo(graph, {gbuffer.curvature, pyramid[static_cast<size_t>(lv.pyramid->level() - 1)]}).channels;
+      auto o = lv.pyramid->addTo(graph, {gbuffer.curvature, pyramid[static_cast<size_t>(lv.pyramid->level() - 1)],
+                                         out.lodTiles, static_cast<int>(j)});
+      if (!o) return o.error();
+      c = o->channels;
     } else {
       auto o = lv.pass->addTo(graph, {gbuffer.curvature, gbuffer.normal, out.lodTiles, static_cast<int>(j)});
       if (!o) return o.error();

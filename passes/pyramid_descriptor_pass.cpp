@@ -1,6 +1,7 @@
 #include "passes/pyramid_descriptor_pass.hpp"
 
 #include "passes/compute_pass.hpp"
+#include "passes/lod_blend_pass.hpp"
 #include "passes/pyramid_taps.hpp"
 
 namespace ar {
@@ -14,6 +15,7 @@ Result<std::unique_ptr<PyramidDescriptorPass>> PyramidDescriptorPass::create(con
   std::unique_ptr<PyramidDescriptorPass> pass(new PyramidDescriptorPass());
   pass->sigma_ = sigma;
   pass->level_ = level;
+  pass->lodTiles_ = params.lod != LodMode::Off;
   AR_TRY(pass->setParams(params));
   const PyramidKernels k = designPyramidKernels(sigma, level);
   const std::vector<float> g(k.smoothing.begin(), k.smoothing.end()), d(k.derivative.begin(), k.derivative.end());
@@ -22,17 +24,19 @@ Result<std::unique_ptr<PyramidDescriptorPass>> PyramidDescriptorPass::create(con
   pass->taps_ = std::move(*taps);
   constexpr VkDescriptorType I = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, U = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
   constexpr VkDescriptorType filterBindings[] = {I, I, U, I, I};
-  constexpr VkDescriptorType expandBindings[] = {I, I, I, I, I, I, I};
+  constexpr VkDescriptorType expandBindings[] = {I, I, I, I, I, I, I, I};
+  const std::span<const VkDescriptorType> eb(expandBindings, pass->lodTiles_ ? 8 : 7);
+  const char* expandName = pass->lodTiles_ ? "pyramid_expand_tiles.comp" : "pyramid_expand.comp";
   const SpecConstant radius[] = {pass->taps_->radiusConstant()};
   const SpecConstant lvl[] = {SpecConstant{1, static_cast<uint32_t>(level)}};
   auto h = ComputeKernel::create(ctx, "pyramid_filter_h.comp", filterBindings, 0, radius);
   if (!h) return h.error();
   auto v = ComputeKernel::create(ctx, "pyramid_filter_v.comp", filterBindings, 0, radius);
   if (!v) return v.error();
-  auto e = ComputeKernel::create(ctx, "pyramid_expand.comp", expandBindings, sizeof(ExpandPush), lvl);
+  auto e = ComputeKernel::create(ctx, expandName, eb, sizeof(ExpandPush), lvl);
   if (!e) return e.error();
   const SpecConstant leanSpec[] = {SpecConstant{1, static_cast<uint32_t>(level)}, SpecConstant{2, 0}};  // S only
-  auto lean = ComputeKernel::create(ctx, "pyramid_expand.comp", expandBindings, sizeof(ExpandPush), leanSpec);
+  auto lean = ComputeKernel::create(ctx, expandName, eb, sizeof(ExpandPush), leanSpec);
   if (!lean) return lean.error();
   pass->expandLean_ = std::move(*lean);
   pass->horizontal_ = std::move(*h);
@@ -46,12 +50,20 @@ Result<void> PyramidDescriptorPass::setParams(const DescriptorParams& params) {
   push_.lambdaScale = curvednessScale(sigma_, params);
   push_.expBeta = emphasisExp(params);
   push_.epsilon = params.epsilon;
+  params_ = params;
+  if (lodTiles_ && width_ > 0) region_ = lodLevelRegion(params_, push_.level, width_, height_);
   return {};
 }
 
-PyramidDescriptorPass::Outputs PyramidDescriptorPass::addTo(RenderGraph& graph, const Inputs& in) {
+Result<PyramidDescriptorPass::Outputs> PyramidDescriptorPass::addTo(RenderGraph& graph, const Inputs& in) {
   const float s = sigma_;
+  if (lodTiles_ && !in.lodTiles.valid())
+    return makeError(ErrorCode::InvalidArgument, scaledName("PyramidExpand", s) + ": the LOD blend is on but no tile mask was given");
   push_.pad = in.level.pad;
+  push_.level = in.lodLevel;
+  width_ = graph.width();
+  height_ = graph.height();
+  if (lodTiles_) region_ = lodLevelRegion(params_, push_.level, width_, height_);
   const uint32_t w = in.level.width, h = in.level.height;
   Outputs out;
   out.smoothH = graph.createImage(scaledName("PyramidSmoothH", s), {VK_FORMAT_R32G32B32A32_SFLOAT, w, h});
@@ -72,11 +84,13 @@ PyramidDescriptorPass::Outputs PyramidDescriptorPass::addTo(RenderGraph& graph, 
                   KernelBinding::uniform(2, taps), KernelBinding::writes(3, out.fields),
                   KernelBinding::writes(4, out.gradients)},
                  {out.fields, 1, block});
-  addComputePass(graph, scaledName("PyramidExpand", s), expand_,
-                 {KernelBinding::reads(0, out.fields), KernelBinding::reads(1, out.gradients),
-                  KernelBinding::reads(2, in.curvature), KernelBinding::writes(3, c.smoothed),
-                  KernelBinding::writes(4, c.lambda), KernelBinding::writes(5, c.L), KernelBinding::writes(6, c.S)},
-                 {c.S, 2, 2}, &push_, sizeof(ExpandPush), {&expandLean_, {c.smoothed, c.lambda, c.L}});
+  std::vector<KernelBinding> eb = {KernelBinding::reads(0, out.fields),  KernelBinding::reads(1, out.gradients),
+                                   KernelBinding::reads(2, in.curvature), KernelBinding::writes(3, c.smoothed),
+                                   KernelBinding::writes(4, c.lambda),    KernelBinding::writes(5, c.L),
+                                   KernelBinding::writes(6, c.S)};
+  if (lodTiles_) eb.push_back(KernelBinding::reads(7, in.lodTiles));
+  addComputePass(graph, scaledName("PyramidExpand", s), expand_, std::move(eb), {c.S, 4, 4, lodTiles_ ? &region_ : nullptr},
+                 &push_, sizeof(ExpandPush), {&expandLean_, {c.smoothed, c.lambda, c.L}});
   return out;
 }
 

@@ -29,6 +29,8 @@ public:
   struct Inputs {
     ImageHandle curvature;      ///< RGBA32F (k1, k2, depth, m), G-buffer (for m(p))
     PyramidLevelImages level;   ///< the pyramid level this scale is filtered at
+    ImageHandle lodTiles;       ///< the LOD blend's tile mask; required with the blend on, ignored otherwise
+    int lodLevel = 0;           ///< this scale's index j among the blend's levels
   };
   struct Outputs {
     ImageHandle smoothH, gradientH;  ///< RGBA32F, the horizontal halves (level size)
@@ -42,8 +44,12 @@ public:
   static Result<std::unique_ptr<PyramidDescriptorPass>> create(const VulkanContext& ctx, float sigma, int level,
                                                                const DescriptorParams& params);
 
-  /// Declares the three passes; this object must outlive the compiled graph.
-  Outputs addTo(RenderGraph& graph, const Inputs& inputs);
+  /// Declares the three passes; this object must outlive the compiled graph. With the LOD
+  /// blend on (params.lod at creation), PyramidExpand skips the tiles without bit
+  /// `inputs.lodLevel` of `inputs.lodTiles` and dispatches only the workgroups of
+  /// lodLevelRegion() (recomputed by setParams), as ScaleDescriptorPass does; those pixels of
+  /// the level's images stay unwritten. InvalidArgument without a tile mask then.
+  Result<Outputs> addTo(RenderGraph& graph, const Inputs& inputs);
 
   /// Takes γ, αL, β and ε for the next recordings (validated first; nothing changes on failure).
   Result<void> setParams(const DescriptorParams& params);
@@ -60,6 +66,7 @@ private:
     float expBeta;      // exp(β)
     float epsilon;      // ε
     int32_t pad;        // the level's margin
+    int32_t level;      // the LOD level j (tile mask bit)
   };
   PyramidDescriptorPass() = default;
 
@@ -69,6 +76,10 @@ private:
   ComputeKernel horizontal_, vertical_, expand_;
   ComputeKernel expandLean_;  // stores S only, run when nothing consumes k̂*, λ and L
   ExpandPush push_{};
+  bool lodTiles_ = false;
+  DescriptorParams params_{};
+  uint32_t width_ = 0, height_ = 0;
+  TexelRect region_{};
 };
 
 } // namespace ar

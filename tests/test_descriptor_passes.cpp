@@ -662,11 +662,14 @@ TEST_F(GpuTest, LodTilesSkipTheScalesNoBlendReads) {
   SCOPED_TRACE(test::seedTrace(seed));
   const int W = 76, H = 58;  // 10 × 8 tiles, the last column and row partial
   const ref::GBuffer gb = freshGBuffer(W, H, seed);
+  for (FilterMode filter : {FilterMode::Exact, FilterMode::Pyramid}) {
+  SCOPED_TRACE(filterModeName(filter));
   DescriptorParams p = testParams();
   p.lod = LodMode::Focus;
   p.focusX = 9.0f;
   p.focusY = 12.0f;
   p.focusRadius = 45.0f;
+  p.filter = filter;  // pyramid: σ 4 on level 1 and 8 on level 2, their PyramidExpand masked
   auto run = buildChain(ctx(), gb, p, nullptr, true);
   AR_ASSERT_OK(run);
   const std::vector<double> scales = ref::lodScales(p);
@@ -680,7 +683,9 @@ TEST_F(GpuTest, LodTilesSkipTheScalesNoBlendReads) {
     }
     auto o = recordAndRead(ctx(), *run);
     AR_ASSERT_OK(o);
-    checkLod(*o, gb, p, nullptr);
+    if (filter == FilterMode::Exact) checkLod(*o, gb, p, nullptr);
+    else  // the fast mode's own budget is tested in test_pyramid_mode.cpp; here: no poison read
+      for (float v : o->S) ASSERT_TRUE(std::isfinite(v)) << "the blend read a skipped texel";
     auto tiles = readOutput(*run->graph, run->images.lodTiles);
     AR_ASSERT_OK(tiles);
     std::vector<std::vector<float>> levelS;
@@ -728,6 +733,7 @@ TEST_F(GpuTest, LodTilesSkipTheScalesNoBlendReads) {
       EXPECT_EQ(kept[0] + kept[3], 0) << "at sigma 3 only the scales 2 and 4 are read";
       EXPECT_EQ(skipped[1] + skipped[2], 0);
     }
+  }
   }
 }
 
