@@ -51,8 +51,37 @@ Result<void> PyramidDescriptorPass::setParams(const DescriptorParams& params) {
   push_.expBeta = emphasisExp(params);
   push_.epsilon = params.epsilon;
   params_ = params;
-  if (lodTiles_ && width_ > 0) region_ = lodLevelRegion(params_, push_.level, width_, height_);
+  updateRegions();
   return {};
+}
+
+void PyramidDescriptorPass::updateRegions() {
+  if (!lodTiles_ || width_ == 0) return;  // full dispatches
+  region_ = lodLevelRegion(params_, push_.level, width_, height_);
+  if (!(region_.x0 < region_.x1 && region_.y0 < region_.y1)) {
+    vRegion_ = hRegion_ = TexelRect{0, 0, 0, 0};
+    return;
+  }
+  // The expansion computes whole tiles (its 4×4 blocks, and a kept tile may reach past the
+  // region), each fine pixel reading coarse pixels cell − 2 .. cell + 3, stored at + pad.
+  const uint32_t t = kLodTile, l = static_cast<uint32_t>(level_), pad = static_cast<uint32_t>(push_.pad);
+  const uint32_t fx0 = region_.x0 / t * t, fy0 = region_.y0 / t * t;
+  const uint32_t fx1 = std::min(width_, (region_.x1 + t - 1) / t * t), fy1 = std::min(height_, (region_.y1 + t - 1) / t * t);
+  auto coarse = [&](uint32_t f0, uint32_t f1, uint32_t size, uint32_t& c0, uint32_t& c1) {
+    c0 = (f0 >> l) + pad >= 2 ? (f0 >> l) + pad - 2 : 0;
+    c1 = std::min(size, ((f1 - 1) >> l) + pad + 4);
+  };
+  coarse(fx0, fx1, levelWidth_, vRegion_.x0, vRegion_.x1);
+  coarse(fy0, fy1, levelHeight_, vRegion_.y0, vRegion_.y1);
+  // PyramidV computes blocks of kFilterBlock rows, each reading R rows beyond both ends, and
+  // one non-finite sample (an unwritten texel), even at a zero weight, spoils the block: so
+  // PyramidH covers the V blocks the region meets, widened by R rows (as in ScaleDescriptorPass).
+  const uint32_t b = static_cast<uint32_t>(kFilterBlock), r = static_cast<uint32_t>(taps_->radius());
+  const uint32_t y0 = vRegion_.y0 / b * b, y1 = std::min(levelHeight_, (vRegion_.y1 + b - 1) / b * b);
+  hRegion_.x0 = vRegion_.x0 / b * b;
+  hRegion_.x1 = std::min(levelWidth_, (vRegion_.x1 + b - 1) / b * b);
+  hRegion_.y0 = y0 > r ? y0 - r : 0;
+  hRegion_.y1 = std::min(levelHeight_, y1 + r);
 }
 
 Result<PyramidDescriptorPass::Outputs> PyramidDescriptorPass::addTo(RenderGraph& graph, const Inputs& in) {
@@ -63,7 +92,9 @@ Result<PyramidDescriptorPass::Outputs> PyramidDescriptorPass::addTo(RenderGraph&
   push_.level = in.lodLevel;
   width_ = graph.width();
   height_ = graph.height();
-  if (lodTiles_) region_ = lodLevelRegion(params_, push_.level, width_, height_);
+  levelWidth_ = in.level.width;
+  levelHeight_ = in.level.height;
+  updateRegions();
   const uint32_t w = in.level.width, h = in.level.height;
   Outputs out;
   out.smoothH = graph.createImage(scaledName("PyramidSmoothH", s), {VK_FORMAT_R32G32B32A32_SFLOAT, w, h});
@@ -78,12 +109,12 @@ Result<PyramidDescriptorPass::Outputs> PyramidDescriptorPass::addTo(RenderGraph&
                  {KernelBinding::reads(0, in.level.inputs), KernelBinding::reads(1, in.level.normalY),
                   KernelBinding::uniform(2, taps), KernelBinding::writes(3, out.smoothH),
                   KernelBinding::writes(4, out.gradientH)},
-                 {out.smoothH, block, 1});
+                 {out.smoothH, block, 1, lodTiles_ ? &hRegion_ : nullptr});
   addComputePass(graph, scaledName("PyramidV", s), vertical_,
                  {KernelBinding::reads(0, out.smoothH), KernelBinding::reads(1, out.gradientH),
                   KernelBinding::uniform(2, taps), KernelBinding::writes(3, out.fields),
                   KernelBinding::writes(4, out.gradients)},
-                 {out.fields, 1, block});
+                 {out.fields, 1, block, lodTiles_ ? &vRegion_ : nullptr});
   std::vector<KernelBinding> eb = {KernelBinding::reads(0, out.fields),  KernelBinding::reads(1, out.gradients),
                                    KernelBinding::reads(2, in.curvature), KernelBinding::writes(3, c.smoothed),
                                    KernelBinding::writes(4, c.lambda),    KernelBinding::writes(5, c.L),

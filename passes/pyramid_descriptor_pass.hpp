@@ -47,8 +47,9 @@ public:
   /// Declares the three passes; this object must outlive the compiled graph. With the LOD
   /// blend on (params.lod at creation), PyramidExpand skips the tiles without bit
   /// `inputs.lodLevel` of `inputs.lodTiles` and dispatches only the workgroups of
-  /// lodLevelRegion() (recomputed by setParams), as ScaleDescriptorPass does; those pixels of
-  /// the level's images stay unwritten. InvalidArgument without a tile mask then.
+  /// lodLevelRegion() (recomputed by setParams), as ScaleDescriptorPass does, and PyramidH/V
+  /// only the level pixels that region's expansion reads; those pixels of the level's images
+  /// stay unwritten. InvalidArgument without a tile mask then.
   Result<Outputs> addTo(RenderGraph& graph, const Inputs& inputs);
 
   /// Takes γ, αL, β and ε for the next recordings (validated first; nothing changes on failure).
@@ -76,10 +77,13 @@ private:
   ComputeKernel horizontal_, vertical_, expand_;
   ComputeKernel expandLean_;  // stores S only, run when nothing consumes k̂*, λ and L
   ExpandPush push_{};
+  void updateRegions();
+
   bool lodTiles_ = false;
   DescriptorParams params_{};
-  uint32_t width_ = 0, height_ = 0;
-  TexelRect region_{};
+  uint32_t width_ = 0, height_ = 0, levelWidth_ = 0, levelHeight_ = 0;
+  TexelRect region_{};            // full resolution: PyramidExpand
+  TexelRect hRegion_{}, vRegion_{};  // the level's stored pixels: PyramidH, PyramidV
 };
 
 } // namespace ar

@@ -225,7 +225,9 @@ TEST_F(GpuTest, PyramidModeStaysWithinItsBudgetOfTheExactForm) {
 
 // Through the LOD blend (SPEC section 8, focus mode): scales 1, 2, 4, 8, of which 4 is filtered
 // on level 1 and 8 on level 2 at the default pyramidMinSigma (2); with pyramidMinSigma 4 only 8,
-// on level 1. Both within the budget.
+// on level 1. Both within the budget, also where the levels' regions (lodLevelRegion()) leave
+// most of the image out, so that the coarse passes compute only part of their level (the
+// runs are poisoned: a read of an unwritten texel fails).
 TEST_F(GpuTest, PyramidModeThroughTheLodBlend) {
   const uint32_t seed = test::freshSeed();
   SCOPED_TRACE(test::seedTrace(seed));
@@ -236,6 +238,9 @@ TEST_F(GpuTest, PyramidModeThroughTheLodBlend) {
   exact.focusX = 30.0f;
   exact.focusY = 20.0f;
   exact.focusRadius = 40.0f;
+  for (float radius : {40.0f, 12.0f}) {  // 12: the σ = 4 level's region a small part of the image
+  SCOPED_TRACE("focus radius " + std::to_string(radius));
+  exact.focusRadius = radius;
   auto e = runChain(ctx(), gb, exact);
   AR_ASSERT_OK(e);
   for (float minSigma : {4.0f, 2.0f}) {
@@ -254,8 +259,10 @@ TEST_F(GpuTest, PyramidModeThroughTheLodBlend) {
       ASSERT_TRUE(std::isfinite(f->S[i])) << i;
       worst = std::max(worst, double(std::abs(f->S[i] - e->S[i])));
     }
-    std::printf("pyramid LOD (min sigma %g) vs exact LOD: max |dS| %.4f\n", double(minSigma), worst);
+    std::printf("pyramid LOD (min sigma %g, focus radius %g) vs exact LOD: max |dS| %.4f\n", double(minSigma),
+                double(radius), worst);
     EXPECT_LE(worst, 0.01);
+  }
   }
   // The filtering is fixed by the graph: a chain refuses to switch it at record time.
   auto chain = DescriptorChain::create(ctx(), exact);
