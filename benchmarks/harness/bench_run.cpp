@@ -267,7 +267,9 @@ Result<FrameResult> benchFrame(const VulkanContext& ctx, const Mesh& mesh, const
   };
   peer::PeerGBuffer in{channel("N.X"), channel("N.Y"), channel("mask"), channel("k1"), channel("k2"), {}};
   const cv::Mat moduleSx = channel("S.X"), moduleSy = channel("S.Y");
-  auto p = peer::OpenCvPeer::create(c.params);
+  peer::PeerOptions peerOptions;
+  peerOptions.sOnly = true;  // S is what is compared, and what the module's lean kernels store
+  auto p = peer::OpenCvPeer::create(c.params, peerOptions);
   if (!p) return p.error();
   peer::PeerOutput po;
   std::vector<double> peerMs;

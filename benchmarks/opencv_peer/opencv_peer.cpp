@@ -106,6 +106,18 @@ inline void tailPixel(const float* __restrict ex, const float* __restrict m, con
   }
 }
 
+// S alone (PeerOptions::sOnly).
+[[gnu::noinline]] void tailRowS(const float* __restrict ex, const float* __restrict m, const float* __restrict den,
+              const float* __restrict n1, const float* __restrict n2, const TailConstants c, int w,
+              float* __restrict Sx, float* __restrict Sy) {
+  for (int x = 0; x < w; ++x) {
+    float k1s, k2s, L, q;
+    tailPixel(ex, m, den, n1, n2, c, x, k1s, k2s, L, q);
+    Sx[x] = k1s * q;
+    Sy[x] = k2s * q;
+  }
+}
+
 // With LOD: S accumulated with this scale's blend weight (1 − t where j = self, t where
 // j + 1 = self).
 [[gnu::noinline]] void tailRowBlend(const float* __restrict ex, const float* __restrict m, const float* __restrict den,
@@ -194,6 +206,12 @@ void OpenCvPeer::allocate(int width, int height, PeerOutput& out) {
     out.k2s.release();
     out.lambda.release();
     out.L.release();
+  } else if (options_.sOnly) {
+    out.k1s.release();
+    out.k2s.release();
+    out.lambda.release();
+    out.L.release();
+    out.sigma.release();
   } else {
     out.k1s.create(height, width, CV_32F);
     out.k2s.create(height, width, CV_32F);
@@ -321,7 +339,7 @@ void OpenCvPeer::scaleRows(size_t scaleIndex, PeerOutput& out, int y0, int y1, S
       const float* bx = scratch.filtered[5].ptr<float>(r);
       const float* by = scratch.filtered[6].ptr<float>(r);
       const float* m = planes_[2].ptr<float>(y);
-      float* lambdaRow = lod ? nullptr : out.lambda.ptr<float>(y);
+      float* lambdaRow = lod || options_.sOnly ? nullptr : out.lambda.ptr<float>(y);
 
       // Pass 1: λ (Di Zenzo, largest eigenvalue: both terms ≥ 0, nothing cancels) and the
       // argument of the tanh remap.
@@ -338,7 +356,9 @@ void OpenCvPeer::scaleRows(size_t scaleIndex, PeerOutput& out, int y0, int y1, S
 
       // Pass 2: L, k̂*, S (tailRow).
       const TailConstants tc{expBeta, denMin, eps};
-      if (!lod)
+      if (!lod && options_.sOnly)
+        tailRowS(ex, m, den, n1, n2, tc, w, out.Sx.ptr<float>(y), out.Sy.ptr<float>(y));
+      else if (!lod)
         tailRow(ex, m, den, n1, n2, tc, w, out.k1s.ptr<float>(y), out.k2s.ptr<float>(y), out.L.ptr<float>(y),
                 out.Sx.ptr<float>(y), out.Sy.ptr<float>(y));
       else

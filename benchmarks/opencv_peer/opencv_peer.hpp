@@ -53,7 +53,7 @@ struct PeerGBuffer {
 struct PeerOutput {
   /// Section 5-6 channels of the single pipeline (SPEC section 11 names k1s, k2s, lambda, L):
   /// filled with LodMode::Off only, left empty with LOD (the peer blends only S, the
-  /// descriptor a host consumes).
+  /// descriptor a host consumes) and with PeerOptions::sOnly.
   cv::Mat k1s, k2s, lambda, L;
   cv::Mat Sx, Sy;  ///< S (SPEC section 7), after the LOD blend when one is used
   cv::Mat sigma;   ///< σ(p) (section 8) with LOD; empty with LodMode::Off
@@ -66,6 +66,9 @@ struct PeerOptions {
   /// Rows per block inside a stripe; 0 = automatic (enough rows that the halo of 2R rows
   /// costs little, few enough that a block's seven filtered planes stay in cache).
   int blockRows = 0;
+  /// Store S alone (k1s, k2s, lambda and L left empty), as a host that consumes only S would
+  /// and as the module's lean kernels do: what ar-bench times.
+  bool sOnly = false;
 };
 
 /// SPEC.md sections 3-8 with OpenCV on the CPU. Move-only value; not thread-safe (one run at

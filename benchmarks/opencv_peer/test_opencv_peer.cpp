@@ -120,6 +120,19 @@ void expectSingleScaleMatches(const DescriptorParams& params, int w, int h, cons
   d = compare(out.Sy, want.Sy);
   EXPECT_LE(d.excess, kTolS) << "S.y " << where(d);
   EXPECT_TRUE(out.sigma.empty());
+
+  // S alone (what ar-bench times): the same S to the bit, and nothing else stored.
+  peer::PeerOptions lean = peerOptions;
+  lean.sOnly = true;
+  auto leanPeer = peer::OpenCvPeer::create(params, lean);
+  ASSERT_TRUE(leanPeer) << leanPeer.error().describe();
+  peer::PeerOutput s;
+  ran = leanPeer->run(in.view(), s);
+  ASSERT_TRUE(ran) << ran.error().describe();
+  EXPECT_TRUE(s.k1s.empty() && s.k2s.empty() && s.lambda.empty() && s.L.empty() && s.sigma.empty());
+  ASSERT_EQ(s.Sx.size(), out.Sx.size());
+  EXPECT_EQ(cv::norm(s.Sx, out.Sx, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(s.Sy, out.Sy, cv::NORM_INF), 0.0);
 }
 
 TEST(OpenCvPeer, SingleScaleMatchesReferenceAtEverySigma) {
