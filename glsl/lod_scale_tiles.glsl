@@ -37,8 +37,8 @@ void arScaleTiles() {
     const vec2 nearest = clamp(f, vec2(first), vec2(last));
     const vec2 farthest = vec2(2.0 * f.x < float(first.x + last.x) ? last.x : first.x,
                                2.0 * f.y < float(first.y + last.y) ? last.y : first.y);
-    bits = arReadBits(arLodChoiceOfLog(log(arFocusSigma(length(nearest - f)))),
-                      arLodChoiceOfLog(log(arFocusSigma(length(farthest - f)))));
+    bits = arReadBits(arLodChoiceOfSigma(arFocusSigma(length(nearest - f))),
+                      arLodChoiceOfSigma(arFocusSigma(length(farthest - f))));
   } else {
     for (int y = first.y; y <= last.y; ++y)
       for (int x = first.x; x <= last.x; ++x) {

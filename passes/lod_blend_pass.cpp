@@ -33,17 +33,23 @@ TexelRect lodLevelRegion(const DescriptorParams& p, int level, uint32_t width, u
     return s >= below && s <= above ? all : none;
   }
   // Focus: σ = a + (b − a)·smoothstep(0, r, d) grows with the distance d to the focus point,
-  // so the level is read only inside the disk where σ ≤ `above`.
+  // so the level is read only inside the disk where σ ≤ `above`. The level below the last
+  // (σ_{M−1} = b) is read only where σ < b: the device takes σ = b exactly where the smoothstep
+  // saturates, at d ≥ r, and reads the last level alone there (glsl/lod_sigma.glsl).
   const double a = p.sigmaMin, b = p.sigmaMax, r = p.focusRadius;
-  if (!(above < b)) return all;
-  const double target = (above - a) / (b - a);
-  if (target < 0.0) return none;
-  double lo = 0.0, hi = 1.0;  // smoothstep(x) = target, x in [0, 1]: bisection
-  for (int i = 0; i < 60; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (mid * mid * (3.0 - 2.0 * mid) < target ? lo : hi) = mid;
+  double d = r + 2.0;
+  if (above < b) {
+    const double target = (above - a) / (b - a);
+    if (target < 0.0) return none;
+    double lo = 0.0, hi = 1.0;  // smoothstep(x) = target, x in [0, 1]: bisection
+    for (int i = 0; i < 60; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (mid * mid * (3.0 - 2.0 * mid) < target ? lo : hi) = mid;
+    }
+    d = hi * r + 2.0;
+  } else if (level + 2 != m) {
+    return all;
   }
-  const double d = hi * r + 2.0;
   auto span = [d](double c, uint32_t n, uint32_t& from, uint32_t& to) {
     from = static_cast<uint32_t>(std::clamp(std::floor(c - d), 0.0, double(n)));
     to = static_cast<uint32_t>(std::clamp(std::ceil(c + d) + 1.0, 0.0, double(n)));
@@ -64,6 +70,8 @@ Result<std::unique_ptr<LodBlendPass>> LodBlendPass::create(const VulkanContext& 
     const size_t k = std::min<size_t>(j, pass->scales_.empty() ? 0 : pass->scales_.size() - 1);
     pass->sigmaPush_.logScale[j] = pass->scales_.empty() ? 0.0f : std::log(pass->scales_[k]);
   }
+  pass->sigmaPush_.firstScale = pass->scales_.empty() ? 0.0f : pass->scales_.front();
+  pass->sigmaPush_.lastScale = pass->scales_.empty() ? 0.0f : pass->scales_.back();
   AR_TRY(pass->setParams(params));
   // The map variants are the only ones with a map binding (glsl/lod_sigma.glsl).
   const bool map = params.lod == LodMode::Map;

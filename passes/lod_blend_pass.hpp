@@ -46,7 +46,8 @@ inline constexpr uint32_t kLodTile = 8;
 /// may read level `level` (0-based, scale order), computed on the host from σ(p)'s
 /// definition, conservatively (σ compared with a 1e-4 relative margin, distances with 2
 /// pixels): in focus mode the bounding box of the disk around the focus point inside which
-/// σ(p) stays below σ_{level+1} (the whole image for the last level); in uniform mode the
+/// σ(p) stays below σ_{level+1} (for the level below the last, the focus radius: beyond it
+/// σ(p) is σ_max exactly and the last level is read alone; the whole image for the last level); in uniform mode the
 /// whole image or nothing; the whole image for the depth and map modes, which only the
 /// device knows. Empty (x0 = x1 = 0) where the level is read nowhere. The descriptor
 /// kernels of a level dispatch only over it (the tile mask then skips what it still holds).
@@ -92,8 +93,9 @@ private:
     float depthNear, depthFar, sigmaNear, sigmaFar;
     float focusX, focusY, focusRadius;
     float sigmaMin, sigmaMax;
-    float uniformJ, uniformT;  // the choice in uniform mode
-    float logScale[8];         // log σ_j, the last repeated up to 8
+    float uniformJ, uniformT;     // the choice in uniform mode
+    float firstScale, lastScale;  // σ_0, σ_{M−1}
+    float logScale[8];            // log σ_j, the last repeated up to 8
   };
   std::vector<KernelBinding> sigmaBindings(const SigmaInputs& inputs) const;
   LodBlendPass() = default;

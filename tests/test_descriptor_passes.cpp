@@ -631,12 +631,19 @@ TEST(LodRegion, HoldsEveryPixelThatReadsTheLevel) {
         if (p.lod == LodMode::Focus) {
           const float dx = float(x) - p.focusX, dy = float(y) - p.focusY;
           const float t = std::clamp(std::sqrt(dx * dx + dy * dy) / p.focusRadius, 0.0f, 1.0f);
-          s = p.sigmaMin + (p.sigmaMax - p.sigmaMin) * (t * t * (3.0f - 2.0f * t));
+          const float w = t * t * (3.0f - 2.0f * t);
+          s = w >= 1.0f ? p.sigmaMax : p.sigmaMin + (p.sigmaMax - p.sigmaMin) * w;
         }
-        const float ls = std::clamp(std::log(s), logScale[0], logScale[M - 1]);
         int j = 0;
-        for (int k = 1; k + 1 < M; ++k) j = logScale[k] <= ls ? k : j;
-        const float t = std::clamp((ls - logScale[j]) / (logScale[j + 1] - logScale[j]), 0.0f, 1.0f);
+        float t = 0.0f;
+        if (s >= scales.back()) {
+          j = M - 2;
+          t = 1.0f;
+        } else if (s > scales.front()) {
+          const float ls = std::clamp(std::log(s), logScale[0], logScale[M - 1]);
+          for (int k = 1; k + 1 < M; ++k) j = logScale[k] <= ls ? k : j;
+          t = std::clamp((ls - logScale[j]) / (logScale[j + 1] - logScale[j]), 0.0f, 1.0f);
+        }
         for (int level : {t < 1.0f ? j : -1, t > 0.0f ? j + 1 : -1}) {
           if (level < 0) continue;
           const TexelRect& r = region[size_t(level)];
