@@ -9,6 +9,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include <png.h>
 
@@ -304,10 +305,17 @@ uint16_t quantize(float v, double maxCode) {
 // quantize(srgbEncode(v), 255) without a pow per sample (it was most of a 1080p PNG's time):
 // both steps are monotone in v, so the code is a step function of v whose 255 steps are found
 // once, by bisection over the ordered bit patterns of the floats in (0, 1) with the exact
-// function itself; the result is the same code for every float.
-png_byte srgbCode8(float v) {
-  static const std::array<float, 255> steps = [] {
-    std::array<float, 255> t{};
+// function itself; the result is the same code for every float. The code of v is the number
+// of steps ≤ v: counted from the count at the start of v's bucket of 2^16 float bit patterns
+// (a 16 K-entry table), which holds at most a step or two, instead of a binary search.
+struct SrgbSteps {
+  std::array<float, 255> steps{};      // steps[c − 1]: the smallest float whose code is >= c
+  std::vector<uint8_t> bucketBase;     // steps ≤ the first float of bucket bits >> 16
+};
+
+const SrgbSteps& srgbSteps() {
+  static const SrgbSteps table = [] {
+    SrgbSteps t;
     auto code = [](float x) { return quantize(srgbEncode(x), 255.0); };
     for (int c = 1; c <= 255; ++c) {
       uint32_t lo = 0, hi = 0x3f800000u;  // bit patterns of 0 and 1; code(1) = 255 >= c
@@ -318,12 +326,28 @@ png_byte srgbCode8(float v) {
         if (code(x) >= c) hi = mid;
         else lo = mid;
       }
-      std::memcpy(&t[size_t(c - 1)], &hi, 4);  // the smallest float whose code is >= c
+      std::memcpy(&t.steps[size_t(c - 1)], &hi, 4);
+    }
+    t.bucketBase.resize((0x3f800000u >> 16) + 1);
+    for (uint32_t b = 0; b < t.bucketBase.size(); ++b) {
+      float first;
+      const uint32_t bits = b << 16;
+      std::memcpy(&first, &bits, 4);
+      t.bucketBase[b] = uint8_t(std::upper_bound(t.steps.begin(), t.steps.end(), first) - t.steps.begin());
     }
     return t;
   }();
+  return table;
+}
+
+png_byte srgbCode8(const SrgbSteps& t, float v) {
   if (!(v > 0.0f)) return 0;  // 0, negative or NaN
-  return png_byte(std::upper_bound(steps.begin(), steps.end(), v) - steps.begin());
+  if (v >= 1.0f) return 255;
+  uint32_t bits;
+  std::memcpy(&bits, &v, 4);
+  unsigned c = t.bucketBase[bits >> 16];
+  while (c < 255 && t.steps[c] <= v) ++c;
+  return png_byte(c);
 }
 
 bool writePngCore(PngState& st, const Image& img, int bitDepth, int zlibLevel) {
@@ -358,13 +382,14 @@ Result<void> writePng(const std::string& path, const Image& img, bool encode, in
   const double maxCode = bitDepth == 16 ? 65535.0 : 255.0;
   st.data.resize(rowBytes * img.height);
   const bool fast8 = encode && bitDepth == 8;
+  const SrgbSteps* steps = fast8 ? &srgbSteps() : nullptr;
   const std::size_t pixels = std::size_t(img.width) * img.height;
   for (std::size_t p = 0, i = 0; p < pixels; ++p)
     for (uint32_t c = 0; c < img.channels; ++c, ++i) {
       float v = img.pixels[i];
       const bool colour = c < colorChannels;
       if (fast8 && colour) {
-        st.data[i] = srgbCode8(v);
+        st.data[i] = srgbCode8(*steps, v);
         continue;
       }
       if (encode && colour) v = srgbEncode(v);
