@@ -250,6 +250,19 @@ Result<void> FrameRenderer::setGeometry(const GBufferGeometry& geometry) {
   return impl_->gbuffer->setGeometry(geometry);
 }
 
+bool copyComponent(const float* src, size_t components, size_t component, size_t pixels, float* dst) {
+  // v·0 is 0 for a finite v and NaN otherwise: the check rides on the copy (a vectorized
+  // sum) instead of a second pass over every channel.
+  float poison = 0.0f;
+  const float* s = src + component;
+  for (size_t k = 0; k < pixels; ++k) {
+    const float v = s[k * components];
+    dst[k] = v;
+    poison += v * 0.0f;
+  }
+  return poison == 0.0f;
+}
+
 Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBuffer)>& before) {
   const VulkanContext& ctx = *impl_->ctx;
   using Clock = std::chrono::steady_clock;
@@ -276,6 +289,7 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
   for (size_t i = 0; i < im.exports.size(); ++i) out.channels[i].name = im.exports[i].channel;
   out.styles.resize(im.styleOutputs.size());
   std::vector<uint32_t> done;
+  std::vector<size_t> nonFinite;  // exported channels holding a NaN or an infinity
   auto readImage = [&](ImageHandle h) -> Result<void> {
     if (std::find(done.begin(), done.end(), h.index) != done.end()) return {};
     done.push_back(h.index);
@@ -290,7 +304,7 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
                                if (e.image.index != h.index) continue;
                                std::vector<float>& d = out.channels[i].data;
                                d.resize(pixels);
-                               for (size_t k = 0; k < pixels; ++k) d[k] = src[k * comps + e.component];
+                               if (!copyComponent(src, comps, e.component, pixels, d.data())) nonFinite.push_back(i);
                              }
                              for (size_t i = 0; i < im.styleOutputs.size(); ++i) {
                                const auto& [style, sh] = im.styleOutputs[i];
@@ -304,10 +318,9 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
   };
   for (const auto& e : im.exports) AR_TRY(readImage(e.image));
   for (const auto& so : im.styleOutputs) AR_TRY(readImage(so.second));
-  for (const auto& ch : out.channels)
-    for (float v : ch.data)
-      if (!std::isfinite(v))
-        return makeError(ErrorCode::Internal, "channel '" + ch.name + "' holds a non-finite value (a pass left it unwritten?)");
+  if (!nonFinite.empty())
+    return makeError(ErrorCode::Internal, "channel '" + out.channels[nonFinite.front()].name +
+                                              "' holds a non-finite value (a pass left it unwritten?)");
   out.readbackMilliseconds = std::chrono::duration<double, std::milli>(Clock::now() - t1).count();
   return out;
 }

@@ -96,4 +96,8 @@ private:
   std::unique_ptr<CompiledGraph> graph_;
 };
 
+/// Copies component `component` of `pixels` interleaved `components`-float texels at `src`
+/// to `dst`; false when a copied value is NaN or infinite (render() refuses such a frame).
+bool copyComponent(const float* src, size_t components, size_t component, size_t pixels, float* dst);
+
 } // namespace ar

@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <limits>
+#include <vector>
 
 #include "engine/mesh/prepare.hpp"
 #include "renderer/frame_renderer.hpp"
@@ -55,6 +57,28 @@ TEST_P(RealMeshFrame, EveryChannelIsFiniteAndInRange) {
       ASSERT_GE(v, -1e-6f) << styleName(s);
       ASSERT_LE(v, 1.0f + 1e-6f) << styleName(s);
     }
+}
+
+// render()'s read-back check: the component copied, and any NaN or infinity in it (wherever
+// it is, and in no other component) reported.
+TEST(FrameReadback, CopyComponentReportsNonFiniteValues) {
+  const size_t pixels = 1000, comps = 4;
+  std::vector<float> src(pixels * comps), dst(pixels);
+  for (size_t i = 0; i < src.size(); ++i) src[i] = float(i) * 0.25f - 300.0f;
+  for (size_t c = 0; c < comps; ++c) {
+    EXPECT_TRUE(copyComponent(src.data(), comps, c, pixels, dst.data()));
+    for (size_t k = 0; k < pixels; ++k) ASSERT_EQ(dst[k], src[k * comps + c]);
+  }
+  for (float bad : {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+                    -std::numeric_limits<float>::infinity()})
+    for (size_t at : {size_t(0), size_t(517), pixels - 1}) {
+      std::vector<float> s = src;
+      s[at * comps + 2] = bad;
+      EXPECT_FALSE(copyComponent(s.data(), comps, 2, pixels, dst.data())) << bad << " at " << at;
+      EXPECT_TRUE(copyComponent(s.data(), comps, 1, pixels, dst.data())) << "another component";
+    }
+  std::vector<float> huge(pixels, std::numeric_limits<float>::max());
+  EXPECT_TRUE(copyComponent(huge.data(), 1, 0, pixels, dst.data())) << "large finite values are fine";
 }
 
 INSTANTIATE_TEST_SUITE_P(SharedData, RealMeshFrame,
