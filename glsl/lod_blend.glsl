@@ -5,7 +5,10 @@
 // mask holds both unless the two kernels' float evaluations of σ(p) differ, in their last bits,
 // across a level's border, where the weight left out is below that difference (the other
 // level then takes weight 1). The including kernel defines AR_LEVEL_FORMAT (the storage format of the
-// levels and of the output), and AR_SIGMA_MAP in the σ-map variants.
+// levels and of the output), and AR_SIGMA_MAP in the σ-map variants. With AR_IN_PLACE the
+// output is the last level's image itself (read and written): a tile whose mask holds the last
+// level alone already holds the blend (its weight is 1 at every pixel there) and is left as it
+// is; LodBlendPass dispatches only where a lower level is read.
 #include "ar_lod_tiles.glsl"
 #include "lod_sigma.glsl"
 
@@ -19,10 +22,17 @@ layout(set = 0, binding = 6, AR_LEVEL_FORMAT) uniform readonly image2D uLevel4;
 layout(set = 0, binding = 7, AR_LEVEL_FORMAT) uniform readonly image2D uLevel5;
 layout(set = 0, binding = 8, AR_LEVEL_FORMAT) uniform readonly image2D uLevel6;
 layout(set = 0, binding = 9, AR_LEVEL_FORMAT) uniform readonly image2D uLevel7;
+#ifdef AR_IN_PLACE
+layout(set = 0, binding = 10, AR_LEVEL_FORMAT) uniform image2D uOut;  // = the last level
+#else
 layout(set = 0, binding = 10, AR_LEVEL_FORMAT) uniform writeonly image2D uOut;
+#endif
 layout(set = 0, binding = 11, r32f) uniform readonly image2D uTiles;
 
 vec4 arLevel(int j, ivec2 p) {
+#ifdef AR_IN_PLACE
+  if (j == AR_LEVELS - 1) return imageLoad(uOut, p);
+#endif
   switch (j) {
     case 0: return imageLoad(uLevel0, p);
     case 1: return imageLoad(uLevel1, p);
@@ -39,6 +49,9 @@ void main() {
   const ivec2 p = ivec2(gl_GlobalInvocationID.xy);
   if (any(greaterThanEqual(p, imageSize(uOut)))) return;
   const uint bits = uint(imageLoad(uTiles, p / AR_LOD_TILE).x);
+#ifdef AR_IN_PLACE
+  if (bits == (1u << uint(AR_LEVELS - 1))) return;
+#endif
   const vec2 c = arLodChoice(p);
   const int j = int(c.x);
   float t = c.y;

@@ -12,6 +12,7 @@ PassBuilder addComputePass(RenderGraph& graph, std::string name, const ComputeKe
   for (const KernelBinding& b : bindings) {
     if (b.kind == KernelBinding::Kind::ReadImage) pass.read(b.image, Access::StorageReadCompute);
     if (b.kind == KernelBinding::Kind::WriteImage) pass.write(b.image, Access::StorageWriteCompute);
+    if (b.kind == KernelBinding::Kind::ReadWriteImage) pass.write(b.image, Access::StorageReadWriteCompute);
   }
   // The kernel is chosen at setup, when the compiled graph knows what is consumed.
   auto chosen = std::make_shared<const ComputeKernel*>(&kernel);

@@ -19,14 +19,18 @@ namespace ar {
 
 /// What one binding of a kernel's set 0 holds.
 struct KernelBinding {
-  enum class Kind : uint8_t { ReadImage, WriteImage, UniformBuffer };
+  enum class Kind : uint8_t { ReadImage, WriteImage, ReadWriteImage, UniformBuffer };
   uint32_t binding = 0;
   Kind kind = Kind::ReadImage;
-  ImageHandle image{};               ///< ReadImage / WriteImage: a storage image (GENERAL)
+  ImageHandle image{};               ///< ReadImage / WriteImage / ReadWriteImage: a storage image (GENERAL)
   VkBuffer buffer = VK_NULL_HANDLE;  ///< UniformBuffer: bound whole
 
   static KernelBinding reads(uint32_t binding, ImageHandle image) { return {binding, Kind::ReadImage, image, VK_NULL_HANDLE}; }
   static KernelBinding writes(uint32_t binding, ImageHandle image) { return {binding, Kind::WriteImage, image, VK_NULL_HANDLE}; }
+  /// imageLoad() and imageStore() of the same texels (an in-place update: StorageReadWriteCompute).
+  static KernelBinding readsWrites(uint32_t binding, ImageHandle image) {
+    return {binding, Kind::ReadWriteImage, image, VK_NULL_HANDLE};
+  }
   static KernelBinding uniform(uint32_t binding, VkBuffer buffer) { return {binding, Kind::UniformBuffer, {}, buffer}; }
 };
 

@@ -112,7 +112,8 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
     lambda.push_back(li.lambda);
     L.push_back(li.L);
   }
-  auto bS = lod_->addBlend(graph, "S", sigmaInputs, out.lodTiles, S, VK_FORMAT_R32G32_SFLOAT);
+  // S in place: the last level's S becomes the blend (DescriptorImages documents it).
+  auto bS = lod_->addBlendInPlace(graph, "S", sigmaInputs, out.lodTiles, S);
   if (!bS) return bS.error();
   auto bk = lod_->addBlend(graph, "k1s,k2s", sigmaInputs, out.lodTiles, k, VK_FORMAT_R32G32_SFLOAT);
   if (!bk) return bk.error();

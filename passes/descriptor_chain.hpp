@@ -57,9 +57,11 @@ struct DescriptorImages {
   ImageHandle L;                  ///< R32F [L]
   ImageHandle S;                  ///< RG32F (S.X, S.Y), after the LOD blend when one is used
   ImageHandle sigma;              ///< R32F [sigma] σ(p) (params.sigma everywhere without LOD)
-  /// One per scale. With the LOD blend on, an exact scale's images are written only in the
-  /// 8×8 tiles where a blend reads that scale (LodScaleTiles): elsewhere they keep whatever
-  /// the memory held. Export the blended channels above, not these.
+  /// One per scale. With the LOD blend on, a scale's images are written only in the 8×8
+  /// tiles where a blend reads that scale (LodScaleTiles): elsewhere they keep whatever the
+  /// memory held; and S is blended in place into the last scale's S image, so that
+  /// `levels.back().S` is `S` (the blend, not the scale). Export the blended channels above,
+  /// not these.
   std::vector<DescriptorLevelImages> levels;
   ImageHandle lodTiles;  ///< R32F tile mask of the blend (invalid without LOD)
 };

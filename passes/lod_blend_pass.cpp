@@ -92,8 +92,12 @@ Result<std::unique_ptr<LodBlendPass>> LodBlendPass::create(const VulkanContext& 
     auto r = ComputeKernel::create(ctx, map ? "lod_blend_r_map.comp" : "lod_blend_r.comp", kBlendBindings,
                                    sizeof(SigmaPush), levels);
     if (!r) return r.error();
+    auto ip = ComputeKernel::create(ctx, map ? "lod_blend_inplace_rg_map.comp" : "lod_blend_inplace_rg.comp",
+                                    kBlendBindings, sizeof(SigmaPush), levels);
+    if (!ip) return ip.error();
     pass->blendRG_ = std::move(*rg);
     pass->blendR_ = std::move(*r);
+    pass->blendInPlace_ = std::move(*ip);
   }
   return pass;
 }
@@ -140,6 +144,7 @@ Result<void> LodBlendPass::setParams(const DescriptorParams& p) {
     s.uniformJ = static_cast<float>(j);
     s.uniformT = static_cast<float>(std::clamp((ls - lj) / (lj1 - lj), 0.0, 1.0));
   }
+  updateInPlaceRegion();
   return {};
 }
 
@@ -169,6 +174,49 @@ Result<ImageHandle> LodBlendPass::addScaleTiles(RenderGraph& graph, const SigmaI
   bindings.push_back(KernelBinding::writes(2, tiles));
   addComputePass(graph, "LodScaleTiles", tilesKernel_, std::move(bindings), {tiles}, &sigmaPush_, sizeof(SigmaPush));
   return tiles;
+}
+
+void LodBlendPass::updateInPlaceRegion() {
+  if (width_ == 0 || scales_.size() < 2) return;
+  // Every pixel where a level below the last is read (elsewhere the last level's S is the
+  // blend already): the union of their regions.
+  TexelRect u{0, 0, 0, 0};
+  for (int j = 0; j + 1 < static_cast<int>(scales_.size()); ++j) {
+    const TexelRect r = lodLevelRegion(params_, j, width_, height_);
+    if (!(r.x0 < r.x1 && r.y0 < r.y1)) continue;
+    if (!(u.x0 < u.x1)) {
+      u = r;
+      continue;
+    }
+    u.x0 = std::min(u.x0, r.x0);
+    u.y0 = std::min(u.y0, r.y0);
+    u.x1 = std::max(u.x1, r.x1);
+    u.y1 = std::max(u.y1, r.y1);
+  }
+  inPlaceRegion_ = u;
+}
+
+Result<ImageHandle> LodBlendPass::addBlendInPlace(RenderGraph& graph, const std::string& name, const SigmaInputs& in,
+                                                  ImageHandle tiles, std::span<const ImageHandle> levels) {
+  if (scales_.empty()) return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": the LOD blend is off");
+  if (levels.size() != scales_.size())
+    return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": " + std::to_string(levels.size()) +
+                                                     " levels for " + std::to_string(scales_.size()) + " scales");
+  if (params_.lod == LodMode::Map && !in.sigmaMap.valid())
+    return makeError(ErrorCode::InvalidArgument, "lod = map needs a sigma map image");
+  if (!tiles.valid()) return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": needs the tile mask");
+  const ImageHandle out = levels.back();
+  std::vector<KernelBinding> bindings = sigmaBindings(in);
+  bindings.push_back(KernelBinding::readsWrites(kBlendOutBinding, out));
+  bindings.push_back(KernelBinding::reads(kBlendTilesBinding, tiles));
+  for (uint32_t j = 0; j < kMaxLevels; ++j)  // the last level is the output; unused bindings repeat the one below it
+    bindings.push_back(KernelBinding::reads(kBlendLevelBinding + j, levels[std::min<size_t>(j, levels.size() - 2)]));
+  width_ = graph.width();
+  height_ = graph.height();
+  updateInPlaceRegion();
+  addComputePass(graph, "LodBlend." + name, blendInPlace_, std::move(bindings), {out, 1, 1, &inPlaceRegion_}, &sigmaPush_,
+                 sizeof(SigmaPush));
+  return out;
 }
 
 Result<ImageHandle> LodBlendPass::addBlend(RenderGraph& graph, const std::string& name, const SigmaInputs& in,

@@ -78,6 +78,14 @@ public:
   Result<ImageHandle> addBlend(RenderGraph& graph, const std::string& name, const SigmaInputs& inputs,
                                ImageHandle tiles, std::span<const ImageHandle> levels, VkFormat format);
 
+  /// The same blend of RG32F levels written in place into the last level's image (returned):
+  /// it runs only on the pixels of the levels below the last (the union of their
+  /// lodLevelRegion()s, recomputed by setParams) and leaves the tiles whose mask holds the last
+  /// level alone, whose blend that image already is. The last level's image then holds the
+  /// blend, not the level. For S, which every consumer reads blended.
+  Result<ImageHandle> addBlendInPlace(RenderGraph& graph, const std::string& name, const SigmaInputs& inputs,
+                                      ImageHandle tiles, std::span<const ImageHandle> levels);
+
   /// Takes the σ(p) parameters (and the uniform/depth/focus choice) for the next recordings.
   /// Refuses (InvalidArgument, nothing changed) invalid params and changes that need a new
   /// graph: Off ↔ on, Map ↔ not Map, and with LOD on, scales, sigmaMin or sigmaMax.
@@ -98,11 +106,14 @@ private:
     float logScale[8];            // log σ_j, the last repeated up to 8
   };
   std::vector<KernelBinding> sigmaBindings(const SigmaInputs& inputs) const;
+  void updateInPlaceRegion();
   LodBlendPass() = default;
 
   DescriptorParams params_{};
   std::vector<float> scales_;
-  ComputeKernel sigmaKernel_, tilesKernel_, blendRG_, blendR_;
+  ComputeKernel sigmaKernel_, tilesKernel_, blendRG_, blendR_, blendInPlace_;
+  uint32_t width_ = 0, height_ = 0;
+  TexelRect inPlaceRegion_{};
   SigmaPush sigmaPush_{};
 };
 

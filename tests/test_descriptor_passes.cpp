@@ -661,8 +661,10 @@ TEST(LodRegion, HoldsEveryPixelThatReadsTheLevel) {
 // scale (LodScaleTiles). Checked here: the mask against the levels SPEC section 8 reads at
 // each pixel's σ (every level with a weight is in it; nothing beyond what a 1e-5 shift of
 // log σ could read: in focus mode a tile takes the levels of its σ interval, which for this
-// focus point, on a pixel, adds none), every pixel of a masked-out tile of S_j still holds the poison (the work
-// was skipped), every pixel of a kept tile is written, and the blended channels against the
+// focus point, on a pixel, adds none), every pixel of a masked-out tile of S_j still holds the
+// poison (the work was skipped), every pixel of a kept tile is written (the last level
+// excepted: S is blended into it in place, so it must equal the exported S), and the blended
+// channels against the
 // double reference, which the poison in skipped tiles would fail if a blend read it.
 TEST_F(GpuTest, LodTilesSkipTheScalesNoBlendReads) {
   const uint32_t seed = test::freshSeed();
@@ -724,7 +726,12 @@ TEST_F(GpuTest, LodTilesSkipTheScalesNoBlendReads) {
           for (int y = ty * 8; y < std::min(H, ty * 8 + 8); ++y)
             for (int x = tx * 8; x < std::min(W, tx * 8 + 8); ++x)
               for (int c = 0; c < 2; ++c) {
-                const float v = levelS[j][size_t(2 * (y * W + x) + c)];
+                const size_t i = size_t(2 * (y * W + x) + c);
+                const float v = levelS[j][i];
+                if (j + 1 == M) {  // S is blended in place into the last level: it holds the blend
+                  ASSERT_EQ(v, o->S[i]) << "pixel " << x << "," << y;
+                  continue;
+                }
                 if (on) ASSERT_TRUE(std::isfinite(v)) << "level " << j << " pixel " << x << "," << y << ": kept but unwritten";
                 else ASSERT_TRUE(std::isnan(v)) << "level " << j << " pixel " << x << "," << y << ": skipped but written";
               }

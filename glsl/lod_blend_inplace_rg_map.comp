@@ -1,0 +1,7 @@
+#version 460
+// LodBlend of S in place into the last level's image, the σ-map variant; see lod_blend.glsl.
+#extension GL_GOOGLE_include_directive : require
+#define AR_SIGMA_MAP
+#define AR_IN_PLACE
+#define AR_LEVEL_FORMAT rg32f
+#include "lod_blend.glsl"
