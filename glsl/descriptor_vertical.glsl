@@ -33,6 +33,7 @@ layout(push_constant) uniform Push {
   float epsilon;      // ε
   int level;          // the LOD level j of this scale (AR_LOD_TILES only)
 } pc;
+#include "ar_descriptor_store.glsl"
 
 void main() {
   const ivec2 size = imageSize(uSmoothH);
@@ -66,15 +67,6 @@ void main() {
   [[unroll]] for (int o = 0; o < AR_BLOCK; ++o) {
     const ivec2 p = ivec2(x, y0 + o);
     if (p.y >= size.y) break;
-    const float den = smooth_[o].z;
-    const vec2 k = arCovered(centre[o]) && den > 1e-6 ? smooth_[o].xy / den : vec2(0.0);
-    const float lambda = arDiZenzoLambda(grad[o]);
-    const float L = arCurvedness(lambda, pc.lambdaScale, pc.expBeta);
-    if (AR_ALL_CHANNELS) {
-      imageStore(uSmoothed, p, vec4(k, 0.0, 0.0));
-      imageStore(uLambda, p, vec4(lambda));
-      imageStore(uL, p, vec4(L));
-    }
-    imageStore(uS, p, vec4(arCombine(k, L, pc.epsilon), 0.0, 0.0));
+    arStoreDescriptor(p, arCovered(centre[o]), smooth_[o], grad[o]);
   }
 }

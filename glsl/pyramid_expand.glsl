@@ -33,6 +33,7 @@ layout(push_constant) uniform Push {
 layout(set = 0, binding = 7, r32f) uniform readonly image2D uTiles;
 #endif
 #include "ar_lod_tiles.glsl"
+#include "ar_descriptor_store.glsl"
 
 // Quintic Lagrange weights of the samples at offsets −2 .. 3 for a position t ∈ [0, 1)
 // (pyramidInterpolationWeights()).
@@ -57,16 +58,7 @@ const int kBX = 4, kBY = 4;
 const int kCols = kTaps + ((kBX - 1) >> AR_LEVEL);  // the neighbourhood's columns
 const int kRows = kTaps + ((kBY - 1) >> AR_LEVEL);
 void arFinish(ivec2 p, vec4 fields, vec4 grad) {
-  const float m = imageLoad(uCurvature, p).w;
-  const vec2 k = arCovered(m) && fields.z > 1e-6 ? fields.xy / fields.z : vec2(0.0);
-  const float lambda = arDiZenzoLambda(grad);
-  const float L = arCurvedness(lambda, pc.lambdaScale, pc.expBeta);
-  if (AR_ALL_CHANNELS) {
-    imageStore(uSmoothed, p, vec4(k, 0.0, 0.0));
-    imageStore(uLambda, p, vec4(lambda));
-    imageStore(uL, p, vec4(L));
-  }
-  imageStore(uS, p, vec4(arCombine(k, L, pc.epsilon), 0.0, 0.0));
+  arStoreDescriptor(p, arCovered(imageLoad(uCurvature, p).w), fields.xyz, grad);
 }
 
 void main() {

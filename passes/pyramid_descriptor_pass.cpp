@@ -73,15 +73,7 @@ void PyramidDescriptorPass::updateRegions() {
   };
   coarse(fx0, fx1, levelWidth_, vRegion_.x0, vRegion_.x1);
   coarse(fy0, fy1, levelHeight_, vRegion_.y0, vRegion_.y1);
-  // PyramidV computes blocks of kFilterBlock rows, each reading R rows beyond both ends, and
-  // one non-finite sample (an unwritten texel), even at a zero weight, spoils the block: so
-  // PyramidH covers the V blocks the region meets, widened by R rows (as in ScaleDescriptorPass).
-  const uint32_t b = static_cast<uint32_t>(kFilterBlock), r = static_cast<uint32_t>(taps_->radius());
-  const uint32_t y0 = vRegion_.y0 / b * b, y1 = std::min(levelHeight_, (vRegion_.y1 + b - 1) / b * b);
-  hRegion_.x0 = vRegion_.x0 / b * b;
-  hRegion_.x1 = std::min(levelWidth_, (vRegion_.x1 + b - 1) / b * b);
-  hRegion_.y0 = y0 > r ? y0 - r : 0;
-  hRegion_.y1 = std::min(levelHeight_, y1 + r);
+  hRegion_ = verticalBlocksInputRegion(vRegion_, levelWidth_, levelHeight_, static_cast<uint32_t>(taps_->radius()));
 }
 
 Result<PyramidDescriptorPass::Outputs> PyramidDescriptorPass::addTo(RenderGraph& graph, const Inputs& in) {

@@ -58,22 +58,22 @@ Result<void> ScaleDescriptorPass::setParams(const DescriptorParams& params) {
   return {};
 }
 
+TexelRect verticalBlocksInputRegion(const TexelRect& v, uint32_t width, uint32_t height, uint32_t radius) {
+  if (!(v.x0 < v.x1 && v.y0 < v.y1)) return v;
+  const uint32_t b = static_cast<uint32_t>(kFilterBlock);
+  const uint32_t y0 = v.y0 / b * b, y1 = std::min(height, (v.y1 + b - 1) / b * b);
+  TexelRect h;
+  h.x0 = v.x0 / b * b;
+  h.x1 = std::min(width, (v.x1 + b - 1) / b * b);
+  h.y0 = y0 > radius ? y0 - radius : 0;
+  h.y1 = std::min(height, y1 + radius);
+  return h;
+}
+
 void ScaleDescriptorPass::updateRegions() {
   if (!lodTiles_ || width_ == 0) return;  // full dispatches
   vRegion_ = lodLevelRegion(params_, hpush_.level, width_, height_);
-  hRegion_ = vRegion_;
-  if (vRegion_.x0 < vRegion_.x1) {
-    // DescriptorV computes whole blocks of kFilterBlock rows (and columns in groups of 8),
-    // and a block reads R rows beyond both ends: one non-finite sample, even at a zero
-    // weight, spoils every output of the block. So DescriptorH covers the V blocks the
-    // region meets, widened by R rows.
-    const uint32_t b = static_cast<uint32_t>(kFilterBlock), r = static_cast<uint32_t>(taps_->radius());
-    const uint32_t y0 = vRegion_.y0 / b * b, y1 = std::min(height_, (vRegion_.y1 + b - 1) / b * b);
-    hRegion_.x0 = vRegion_.x0 / b * b;
-    hRegion_.x1 = std::min(width_, (vRegion_.x1 + b - 1) / b * b);
-    hRegion_.y0 = y0 > r ? y0 - r : 0;
-    hRegion_.y1 = std::min(height_, y1 + r);
-  }
+  hRegion_ = verticalBlocksInputRegion(vRegion_, width_, height_, static_cast<uint32_t>(taps_->radius()));
 }
 
 Result<ScaleDescriptorPass::Outputs> ScaleDescriptorPass::addTo(RenderGraph& graph, const Inputs& in) {

@@ -32,6 +32,13 @@
 
 namespace ar {
 
+/// The region of a horizontal pass (of `width` × `height`) that a vertical pass dispatched over
+/// `vertical` reads: the vertical pass computes whole blocks of kFilterBlock rows (and columns
+/// in groups of 8), and a block reads `radius` rows beyond both ends, where one non-finite
+/// sample, even at a zero weight, spoils every output of the block. So: the vertical blocks the
+/// region meets, widened by `radius` rows. Empty for an empty region.
+TexelRect verticalBlocksInputRegion(const TexelRect& vertical, uint32_t width, uint32_t height, uint32_t radius);
+
 /// The four per-pixel channels of one scale (SPEC sections 5–7), as every descriptor path
 /// (exact: ScaleDescriptorPass; fast: PyramidDescriptorPass) writes them.
 struct ScaleChannelImages {
