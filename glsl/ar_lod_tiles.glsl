@@ -9,10 +9,11 @@
 // that a vertical block of outputs lies in one tile and a horizontal one in one tile column.
 #define AR_LOD_TILE 8
 
+// Whether a tile's mask (the stored float as uint) holds `level`.
+bool arMaskHasLevel(uint bits, int level) { return ((bits >> uint(level)) & 1u) != 0u; }
+
 #ifdef AR_LOD_TILES
-bool arTileNeedsLevel(ivec2 tile, int level) {
-  return ((uint(imageLoad(uTiles, tile).x) >> uint(level)) & 1u) != 0u;
-}
+bool arTileNeedsLevel(ivec2 tile, int level) { return arMaskHasLevel(uint(imageLoad(uTiles, tile).x), level); }
 #endif
 
 #endif

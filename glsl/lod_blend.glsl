@@ -55,8 +55,8 @@ void main() {
   const vec2 c = arLodChoice(p);
   const int j = int(c.x);
   float t = c.y;
-  if (((bits >> uint(j)) & 1u) == 0u) t = 1.0;
-  if (((bits >> uint(j + 1)) & 1u) == 0u) t = 0.0;
+  if (!arMaskHasLevel(bits, j)) t = 1.0;
+  if (!arMaskHasLevel(bits, j + 1)) t = 0.0;
   vec4 v = vec4(0.0);
   if (t < 1.0) v = arLevel(j, p) * (1.0 - t);
   if (t > 0.0) v += arLevel(j + 1, p) * t;

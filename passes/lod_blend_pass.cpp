@@ -148,31 +148,43 @@ Result<void> LodBlendPass::setParams(const DescriptorParams& p) {
   return {};
 }
 
-std::vector<KernelBinding> LodBlendPass::sigmaBindings(const SigmaInputs& in) const {
+Result<std::vector<KernelBinding>> LodBlendPass::sigmaBindings(const SigmaInputs& in) const {
+  if (params_.lod == LodMode::Map && !in.sigmaMap.valid())
+    return makeError(ErrorCode::InvalidArgument, "lod = map needs a sigma map image");
   std::vector<KernelBinding> b = {KernelBinding::reads(0, in.curvature)};
   if (params_.lod == LodMode::Map) b.push_back(KernelBinding::reads(1, in.sigmaMap));
   return b;
 }
 
+Result<std::vector<KernelBinding>> LodBlendPass::blendBindings(const std::string& name, const SigmaInputs& in,
+                                                               ImageHandle tiles, size_t levels) const {
+  if (scales_.empty()) return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": the LOD blend is off");
+  if (levels != scales_.size())
+    return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": " + std::to_string(levels) + " levels for " +
+                                                     std::to_string(scales_.size()) + " scales");
+  if (!tiles.valid()) return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": needs the tile mask");
+  auto b = sigmaBindings(in);
+  if (b) b->push_back(KernelBinding::reads(kBlendTilesBinding, tiles));
+  return b;
+}
+
 Result<ImageHandle> LodBlendPass::addTargetSigma(RenderGraph& graph, const SigmaInputs& in) {
-  if (params_.lod == LodMode::Map && !in.sigmaMap.valid())
-    return makeError(ErrorCode::InvalidArgument, "lod = map needs a sigma map image");
+  auto bindings = sigmaBindings(in);
+  if (!bindings) return bindings.error();
   const ImageHandle sigma = graph.createImage("sigma", {VK_FORMAT_R32_SFLOAT});
-  std::vector<KernelBinding> bindings = sigmaBindings(in);
-  bindings.push_back(KernelBinding::writes(2, sigma));
-  addComputePass(graph, "LodSigma", sigmaKernel_, std::move(bindings), {sigma}, &sigmaPush_, sizeof(SigmaPush));
+  bindings->push_back(KernelBinding::writes(2, sigma));
+  addComputePass(graph, "LodSigma", sigmaKernel_, std::move(*bindings), {sigma}, &sigmaPush_, sizeof(SigmaPush));
   return sigma;
 }
 
 Result<ImageHandle> LodBlendPass::addScaleTiles(RenderGraph& graph, const SigmaInputs& in) {
   if (scales_.empty()) return makeError(ErrorCode::InvalidArgument, "LodScaleTiles: the LOD blend is off");
-  if (params_.lod == LodMode::Map && !in.sigmaMap.valid())
-    return makeError(ErrorCode::InvalidArgument, "lod = map needs a sigma map image");
+  auto bindings = sigmaBindings(in);
+  if (!bindings) return bindings.error();
   const uint32_t w = (graph.width() + kLodTile - 1) / kLodTile, h = (graph.height() + kLodTile - 1) / kLodTile;
   const ImageHandle tiles = graph.createImage("lodTiles", {VK_FORMAT_R32_SFLOAT, w, h});
-  std::vector<KernelBinding> bindings = sigmaBindings(in);
-  bindings.push_back(KernelBinding::writes(2, tiles));
-  addComputePass(graph, "LodScaleTiles", tilesKernel_, std::move(bindings), {tiles}, &sigmaPush_, sizeof(SigmaPush));
+  bindings->push_back(KernelBinding::writes(2, tiles));
+  addComputePass(graph, "LodScaleTiles", tilesKernel_, std::move(*bindings), {tiles}, &sigmaPush_, sizeof(SigmaPush));
   return tiles;
 }
 
@@ -198,46 +210,32 @@ void LodBlendPass::updateInPlaceRegion() {
 
 Result<ImageHandle> LodBlendPass::addBlendInPlace(RenderGraph& graph, const std::string& name, const SigmaInputs& in,
                                                   ImageHandle tiles, std::span<const ImageHandle> levels) {
-  if (scales_.empty()) return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": the LOD blend is off");
-  if (levels.size() != scales_.size())
-    return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": " + std::to_string(levels.size()) +
-                                                     " levels for " + std::to_string(scales_.size()) + " scales");
-  if (params_.lod == LodMode::Map && !in.sigmaMap.valid())
-    return makeError(ErrorCode::InvalidArgument, "lod = map needs a sigma map image");
-  if (!tiles.valid()) return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": needs the tile mask");
+  auto bindings = blendBindings(name, in, tiles, levels.size());
+  if (!bindings) return bindings.error();
   const ImageHandle out = levels.back();
-  std::vector<KernelBinding> bindings = sigmaBindings(in);
-  bindings.push_back(KernelBinding::readsWrites(kBlendOutBinding, out));
-  bindings.push_back(KernelBinding::reads(kBlendTilesBinding, tiles));
+  bindings->push_back(KernelBinding::readsWrites(kBlendOutBinding, out));
   for (uint32_t j = 0; j < kMaxLevels; ++j)  // the last level is the output; unused bindings repeat the one below it
-    bindings.push_back(KernelBinding::reads(kBlendLevelBinding + j, levels[std::min<size_t>(j, levels.size() - 2)]));
+    bindings->push_back(KernelBinding::reads(kBlendLevelBinding + j, levels[std::min<size_t>(j, levels.size() - 2)]));
   width_ = graph.width();
   height_ = graph.height();
   updateInPlaceRegion();
-  addComputePass(graph, "LodBlend." + name, blendInPlace_, std::move(bindings), {out, 1, 1, &inPlaceRegion_}, &sigmaPush_,
+  addComputePass(graph, "LodBlend." + name, blendInPlace_, std::move(*bindings), {out, 1, 1, &inPlaceRegion_}, &sigmaPush_,
                  sizeof(SigmaPush));
   return out;
 }
 
 Result<ImageHandle> LodBlendPass::addBlend(RenderGraph& graph, const std::string& name, const SigmaInputs& in,
                                            ImageHandle tiles, std::span<const ImageHandle> levels, VkFormat format) {
-  if (scales_.empty()) return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": the LOD blend is off");
-  if (levels.size() != scales_.size())
-    return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": " + std::to_string(levels.size()) +
-                                                     " levels for " + std::to_string(scales_.size()) + " scales");
+  auto bindings = blendBindings(name, in, tiles, levels.size());
+  if (!bindings) return bindings.error();
   if (format != VK_FORMAT_R32G32_SFLOAT && format != VK_FORMAT_R32_SFLOAT)
     return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": levels must be RG32F or R32F");
-  if (params_.lod == LodMode::Map && !in.sigmaMap.valid())
-    return makeError(ErrorCode::InvalidArgument, "lod = map needs a sigma map image");
-  if (!tiles.valid()) return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": needs the tile mask");
   ComputeKernel* kernel = format == VK_FORMAT_R32G32_SFLOAT ? &blendRG_ : &blendR_;
   const ImageHandle out = graph.createImage(name, {format});
-  std::vector<KernelBinding> bindings = sigmaBindings(in);
-  bindings.push_back(KernelBinding::writes(kBlendOutBinding, out));
-  bindings.push_back(KernelBinding::reads(kBlendTilesBinding, tiles));
+  bindings->push_back(KernelBinding::writes(kBlendOutBinding, out));
   for (uint32_t j = 0; j < kMaxLevels; ++j)  // unused bindings repeat the last level
-    bindings.push_back(KernelBinding::reads(kBlendLevelBinding + j, levels[std::min<size_t>(j, levels.size() - 1)]));
-  addComputePass(graph, "LodBlend." + name, *kernel, std::move(bindings), {out}, &sigmaPush_, sizeof(SigmaPush));
+    bindings->push_back(KernelBinding::reads(kBlendLevelBinding + j, levels[std::min<size_t>(j, levels.size() - 1)]));
+  addComputePass(graph, "LodBlend." + name, *kernel, std::move(*bindings), {out}, &sigmaPush_, sizeof(SigmaPush));
   return out;
 }
 

@@ -105,7 +105,11 @@ private:
     float firstScale, lastScale;  // σ_0, σ_{M−1}
     float logScale[8];            // log σ_j, the last repeated up to 8
   };
-  std::vector<KernelBinding> sigmaBindings(const SigmaInputs& inputs) const;
+  // Bindings 0 and 1 of every kernel (InvalidArgument: map mode without a map).
+  Result<std::vector<KernelBinding>> sigmaBindings(const SigmaInputs& inputs) const;
+  // Those and the tile mask of a blend of `levels` levels, checked (InvalidArgument otherwise).
+  Result<std::vector<KernelBinding>> blendBindings(const std::string& name, const SigmaInputs& inputs, ImageHandle tiles,
+                                                   size_t levels) const;
   void updateInPlaceRegion();
   LodBlendPass() = default;
 

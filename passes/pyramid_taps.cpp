@@ -75,10 +75,8 @@ std::vector<double> constrainedFit(int level, int rc, const std::vector<double>&
       const double moment = derivative ? -double(u) : 1.0;
       bool any = false;
       for (int i = 0; i < n; ++i) {
-        double bi = 0.0;
-        if (ph == 0) bi = basis(i - rc, u);
-        else
-          for (int q = 0; q < kPyramidInterpolationTaps; ++q) bi += w[size_t(q)] * basis(i - rc, u + (q - 2) * step - ph);
+        double bi = 0.0;  // at phase 0 the weights are exactly (0, 0, 1, 0, 0, 0): the samples' kernel
+        for (int q = 0; q < kPyramidInterpolationTaps; ++q) bi += w[size_t(q)] * basis(i - rc, u + (q - 2) * step - ph);
         b[static_cast<size_t>(i)] = bi;
         any = any || bi != 0.0;
       }

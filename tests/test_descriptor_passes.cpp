@@ -593,6 +593,51 @@ uint32_t blendReadBits(const std::vector<double>& scales, double sigma, double s
   return bits;
 }
 
+// The LOD passes refuse what they cannot declare, with a message naming it, and declare
+// nothing then: a blend without the LOD, with the wrong level count, without the tile mask or
+// of another format, and the map mode without its map.
+TEST_F(GpuTest, LodPassesRefuseInputsTheyCannotDeclare) {
+  DescriptorParams p = testParams();
+  p.lod = LodMode::Focus;
+  auto lod = LodBlendPass::create(ctx(), p);
+  AR_ASSERT_OK(lod);
+  RenderGraph g(16, 16);
+  const ImageHandle curvature = g.createImage("curvature", {VK_FORMAT_R32G32B32A32_SFLOAT});
+  const LodBlendPass::SigmaInputs in{curvature, {}};
+  std::vector<ImageHandle> levels;
+  for (int j = 0; j < p.scales; ++j) levels.push_back(g.createImage(scaledName("S", float(j + 1)), {VK_FORMAT_R32G32_SFLOAT}));
+  auto tiles = (*lod)->addScaleTiles(g, in);
+  AR_ASSERT_OK(tiles);
+  const size_t passes = g.passes().size();
+  auto expectRefused = [&](const Result<ImageHandle>& r, const char* what) {
+    ASSERT_FALSE(r.ok()) << what;
+    EXPECT_EQ(r.error().code, ErrorCode::InvalidArgument) << what;
+    EXPECT_NE(r.error().message.find(what), std::string::npos) << r.error().message;
+  };
+  const std::span<const ImageHandle> fewer(levels.data(), levels.size() - 1);
+  expectRefused((*lod)->addBlend(g, "S", in, *tiles, fewer, VK_FORMAT_R32G32_SFLOAT), "levels for");
+  expectRefused((*lod)->addBlendInPlace(g, "S", in, *tiles, fewer), "levels for");
+  expectRefused((*lod)->addBlend(g, "S", in, ImageHandle{}, levels, VK_FORMAT_R32G32_SFLOAT), "tile mask");
+  expectRefused((*lod)->addBlendInPlace(g, "S", in, ImageHandle{}, levels), "tile mask");
+  expectRefused((*lod)->addBlend(g, "S", in, *tiles, levels, VK_FORMAT_R16G16_SFLOAT), "RG32F");
+  EXPECT_EQ(g.passes().size(), passes) << "a refused blend declared a pass";
+
+  p.lod = LodMode::Map;
+  auto mapLod = LodBlendPass::create(ctx(), p);
+  AR_ASSERT_OK(mapLod);
+  expectRefused((*mapLod)->addTargetSigma(g, in), "sigma map");
+  expectRefused((*mapLod)->addScaleTiles(g, in), "sigma map");
+  expectRefused((*mapLod)->addBlend(g, "S", in, *tiles, levels, VK_FORMAT_R32G32_SFLOAT), "sigma map");
+  expectRefused((*mapLod)->addBlendInPlace(g, "S", in, *tiles, levels), "sigma map");
+
+  p.lod = LodMode::Off;
+  auto off = LodBlendPass::create(ctx(), p);
+  AR_ASSERT_OK(off);
+  expectRefused((*off)->addScaleTiles(g, in), "LOD blend is off");
+  expectRefused((*off)->addBlendInPlace(g, "S", in, *tiles, levels), "LOD blend is off");
+  EXPECT_EQ(g.passes().size(), passes);
+}
+
 // lodLevelRegion against every pixel: σ(p) and the blend's choice computed in float as
 // glsl/lod_sigma.glsl does, for random focus and uniform settings; every level a pixel reads
 // must have the pixel inside its region, and the regions must leave something out (else the

@@ -202,22 +202,12 @@ void OpenCvPeer::allocate(int width, int height, PeerOutput& out) {
     lodIndex_.create(height, width, CV_32F);
     lodT_.create(height, width, CV_32F);
     out.sigma.create(height, width, CV_32F);
-    out.k1s.release();
-    out.k2s.release();
-    out.lambda.release();
-    out.L.release();
-  } else if (options_.sOnly) {
-    out.k1s.release();
-    out.k2s.release();
-    out.lambda.release();
-    out.L.release();
-    out.sigma.release();
   } else {
-    out.k1s.create(height, width, CV_32F);
-    out.k2s.create(height, width, CV_32F);
-    out.lambda.create(height, width, CV_32F);
-    out.L.create(height, width, CV_32F);
     out.sigma.release();
+  }
+  for (cv::Mat* m : {&out.k1s, &out.k2s, &out.lambda, &out.L}) {
+    if (lod || options_.sOnly) m->release();
+    else m->create(height, width, CV_32F);
   }
   scratch_.resize(static_cast<size_t>(stripes_));
   int maxBlock = 1;
