@@ -84,7 +84,12 @@ protected:
       r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : 128;
       r.out = slurp(outFile);
       r.err = slurp(errFile);
-      if (r.err.find("Xvfb failed to start") == std::string::npos) break;
+      // xvfb-run's own failures (its server did not start, or it could not remove its
+      // temporary directory afterwards, which replaces the viewer's exit status by its own)
+      // say nothing about the viewer: run it again.
+      if (r.err.find("Xvfb failed to start") == std::string::npos &&
+          r.err.find("xvfb-run: error: problem while cleaning up temporary directory") == std::string::npos)
+        break;
     }
     expectNoSanitizerReport(r.err, r.exitCode);
     return r;
