@@ -43,8 +43,8 @@ struct Accuracy {
 
 // Max 1999 vertex normals: face normals weighted by sin(angle) / (|e1| |e2|), i.e. the
 // cross product of the two corner edges over their squared lengths (exact on a sphere).
-std::vector<glm::dvec3> maxNormals(const WeldedMesh& w) {
-  std::vector<glm::dvec3> n(w.vertexCount(), glm::dvec3(0.0));
+ar::detail::ScratchVector<glm::dvec3> maxNormals(const WeldedMesh& w) {
+  ar::detail::ScratchVector<glm::dvec3> n(w.vertexCount(), glm::dvec3(0.0));
   for (size_t f = 0; f < w.triangleCount(); ++f)
     for (int k = 0; k < 3; ++k) {
       uint32_t a = w.triangles[3 * f + k], b = w.triangles[3 * f + (k + 1) % 3], c = w.triangles[3 * f + (k + 2) % 3];

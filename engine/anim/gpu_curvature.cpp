@@ -35,8 +35,9 @@ Result<void> checkRange(const VulkanContext& ctx, VkDeviceSize bytes) {
   return {};
 }
 
-template <typename T>
-Result<Buffer> upload(const VulkanContext& ctx, const std::vector<T>& data, VkBufferUsageFlags usage) {
+template <typename Container>  // std::vector or detail::ScratchVector
+Result<Buffer> upload(const VulkanContext& ctx, const Container& data, VkBufferUsageFlags usage) {
+  using T = typename Container::value_type;
   AR_TRY(checkRange(ctx, data.size() * sizeof(T)));
   if (data.empty()) {
     const T zero{};

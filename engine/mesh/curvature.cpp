@@ -77,8 +77,8 @@ WeldedCurvatures estimateCurvatures(const WeldedMesh& w, unsigned threads) {
   WeldedCurvatures out;
 
   // 1. Per face: II in the face frame (e, f, g) and the three corner weights.
-  std::vector<double> form(3 * nf), weight(3 * nf);
-  std::vector<uint8_t> singular(nf, 0);
+  detail::ScratchVector<double> form(3 * nf), weight(3 * nf);
+  detail::ScratchVector<uint8_t> singular(nf);
   unsigned tf = detail::resolveThreadCount(threads, nf);
   detail::parallelFor(nf, tf, [&](size_t begin, size_t end) {
     for (size_t f = begin; f < end; ++f) {
@@ -133,9 +133,9 @@ WeldedCurvatures estimateCurvatures(const WeldedMesh& w, unsigned threads) {
   for (uint8_t s : singular) out.singularFaces += s;
 
   // 2–3. Per vertex: gather the faces' forms in the vertex frame, average, diagonalize.
-  out.k1.assign(nv, 0.0);
-  out.k2.assign(nv, 0.0);
-  out.area.assign(nv, 0.0);
+  out.k1.resize(nv);
+  out.k2.resize(nv);
+  out.area.resize(nv);
   out.d1.resize(nv);
   out.d2.resize(nv);
   unsigned tv = detail::resolveThreadCount(threads, nv);
@@ -382,8 +382,8 @@ WeldedCurvatures estimateJetCurvatures(const WeldedMesh& w, unsigned threads) {
   return out;
 }
 
-std::vector<glm::dvec3> estimateJetNormals(const WeldedMesh& w, unsigned threads) {
-  std::vector<glm::dvec3> out = w.normals;
+detail::ScratchVector<glm::dvec3> estimateJetNormals(const WeldedMesh& w, unsigned threads) {
+  detail::ScratchVector<glm::dvec3> out = w.normals;
   const size_t nv = w.vertexCount();
   unsigned tv = detail::resolveThreadCount(threads, nv);
   detail::parallelFor(nv, tv, [&](size_t begin, size_t end) {
@@ -418,27 +418,30 @@ Result<void> computeCurvatures(Mesh& mesh, const CurvatureOptions& options) {
     mesh.k2.resize(n);
     mesh.d1.resize(n);
     mesh.d2.resize(n);
-    for (size_t v = 0; v < n; ++v) {
-      uint32_t i = w.vertexOf[v];
-      mesh.k1[v] = float(wc.k1[i]);
-      mesh.k2[v] = float(wc.k2[i]);
-      mesh.d1[v] = glm::vec3(wc.d1[i]);
-      mesh.d2[v] = glm::vec3(wc.d2[i]);
-    }
+    detail::parallelFor(n, detail::resolveThreadCount(options.threads, n, 4096), [&](size_t b, size_t e) {
+      for (size_t v = b; v < e; ++v) {
+        const uint32_t i = w.vertexOf[v];
+        mesh.k1[v] = float(wc.k1[i]);
+        mesh.k2[v] = float(wc.k2[i]);
+        mesh.d1[v] = glm::vec3(wc.d1[i]);
+        mesh.d2[v] = glm::vec3(wc.d2[i]);
+      }
+    });
 
     // Feature size: median length over unique welded edges.
     mesh.featureSize = float(medianWeldedEdgeLength(w, options.threads));
 
     // Auto alpha: nearest-rank 90th percentile over the welded vertices faces use.
-    std::vector<double> mags;
-    mags.reserve(w.vertexCount());
-    for (size_t i = 0; i < w.vertexCount(); ++i)
-      if (w.referenced(uint32_t(i))) mags.push_back(std::max(std::abs(wc.k1[i]), std::abs(wc.k2[i])));
+    const size_t m = w.vertexCount();
+    const unsigned tm = detail::resolveThreadCount(options.threads, m, 4096);
+    detail::ScratchVector<double> mags(m);
+    mags.resize(detail::parallelCompact(
+        m, tm, [&](size_t i) { return w.referenced(uint32_t(i)); },
+        [&](size_t i, size_t slot) { mags[slot] = std::max(std::abs(wc.k1[i]), std::abs(wc.k2[i])); }));
     double alpha = 0.0;
     if (!mags.empty()) {
-      size_t rank = size_t(std::ceil(0.9 * double(mags.size()))) - 1;
-      std::nth_element(mags.begin(), mags.begin() + rank, mags.end());
-      alpha = mags[rank];
+      const size_t rank = size_t(std::ceil(0.9 * double(mags.size()))) - 1;
+      alpha = detail::parallelSelectNonNegative(mags, rank, tm);
     }
     double diag = glm::length(glm::dvec3(mesh.boundsMax) - glm::dvec3(mesh.boundsMin));
     if (!(alpha > 0.0) || !std::isfinite(float(alpha))) alpha = diag > 0.0 ? 1.0 / diag : 1.0;

@@ -65,9 +65,9 @@ Result<void> computeCurvatures(Mesh& mesh, const CurvatureOptions& options = {})
 /// Curvatures of an already built welded topology: per welded vertex k1, k2, d1, d2 and the
 /// mixed Voronoi area (the sum of its corner weights). Exposed for the multi-scale normal
 /// estimator and for tests; most callers want computeCurvatures().
-struct WeldedCurvatures {
-  std::vector<double> k1, k2, area;
-  std::vector<glm::dvec3> d1, d2;
+struct WeldedCurvatures {  // every entry set by the estimator's parallel loop
+  detail::ScratchVector<double> k1, k2, area;
+  detail::ScratchVector<glm::dvec3> d1, d2;
   uint32_t singularFaces = 0;  ///< faces left out because their fit was singular
 };
 WeldedCurvatures estimateCurvatures(const WeldedMesh& welded, unsigned threads);
@@ -90,7 +90,7 @@ WeldedCurvatures estimateJetCurvatures(const WeldedMesh& welded, unsigned thread
 /// The unit normals of the same jet fits (the second fit's, (−c1, −c2, 1) in its frame); a vertex
 /// without a fit keeps its welded normal. For experiments (the accuracy table measures
 /// Rusinkiewicz's estimator started from them); no option uses them.
-std::vector<glm::dvec3> estimateJetNormals(const WeldedMesh& welded, unsigned threads);
+detail::ScratchVector<glm::dvec3> estimateJetNormals(const WeldedMesh& welded, unsigned threads);
 
 /// Meyer et al. 2003 mixed Voronoi area of each corner of triangle (a, b, c), in that order.
 glm::dvec3 mixedVoronoiAreas(const glm::dvec3& a, const glm::dvec3& b, const glm::dvec3& c);

@@ -4,9 +4,11 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <new>
+#include <span>
 
 namespace ar {
 
@@ -14,11 +16,6 @@ namespace {
 
 bool finite(const glm::vec3& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
-}
-
-uint64_t edgeKey(uint32_t a, uint32_t b) {
-  if (a > b) std::swap(a, b);
-  return (uint64_t(a) << 32) | b;
 }
 
 struct TriKey {
@@ -34,12 +31,12 @@ std::string plural(uint32_t n, const char* one, const char* many) {
 // The corners (3·face + k) of each vertex of a triangle list, ascending (a counting sort
 // keeps the order): vertex v's are corners[offsets[v] .. offsets[v + 1]).
 struct CornerIndex {
-  std::vector<uint32_t> offsets, corners;
+  detail::ScratchVector<uint32_t> offsets, corners;
 };
 
-CornerIndex cornerIndex(const std::vector<uint32_t>& tris, size_t vertexCount, unsigned threads) {
+CornerIndex cornerIndex(std::span<const uint32_t> tris, size_t vertexCount, unsigned threads) {
   CornerIndex ci;
-  ci.offsets.assign(vertexCount + 1, 0);
+  ci.offsets.resize(vertexCount + 1);  // every entry set by the prefix sum below
   ci.corners.resize(tris.size());
   // One histogram of vertexCount counts per thread: at most as many threads as there are
   // corners per vertex (≈ 6 on a closed mesh), so that they take no more than `corners`.
@@ -69,53 +66,75 @@ CornerIndex cornerIndex(const std::vector<uint32_t>& tris, size_t vertexCount, u
   return ci;
 }
 
-// Counts vertices whose incident faces split into more than one edge-connected fan
-// (a "bow tie"): union-find over the faces around each vertex (`around`: cornerIndex(tris)).
-uint32_t countNonManifoldVertices(const std::vector<uint32_t>& tris, const CornerIndex& around, unsigned threads) {
+// The welded topology's defects, counted around each vertex on its own (`around`:
+// cornerIndex(tris)): vertices whose incident faces split into more than one edge-connected
+// fan (a "bow tie", union-find over the faces around the vertex), and the edges (v, x > v)
+// used by one face (boundary) or by more than two (non-manifold), found among v's faces, so
+// that no global sort of the edges is needed. Faces repeat no vertex (the face filter).
+struct TopologyCounts {
+  uint32_t nonManifoldVertices = 0, boundaryEdges = 0, nonManifoldEdges = 0;
+};
+
+TopologyCounts countTopologyDefects(std::span<const uint32_t> tris, const CornerIndex& around, unsigned threads) {
   const size_t vertexCount = around.offsets.size() - 1;
-  // Each vertex on its own: a count per range, summed.
+  // Each vertex on its own: counts per range, summed.
   const unsigned tn = detail::resolveThreadCount(threads, vertexCount, 4096);
-  std::vector<uint32_t> counts(tn, 0);
+  std::vector<TopologyCounts> counts(tn);
   detail::parallelRanges(vertexCount, tn, [&](unsigned t, size_t vb, size_t ve) {
     std::vector<uint32_t> parent;
     std::vector<std::pair<uint32_t, uint32_t>> others;
-    uint32_t count = 0;
+    TopologyCounts c;
     for (size_t v = vb; v < ve; ++v) {
-      uint32_t b = around.offsets[v], e = around.offsets[v + 1];
+      const uint32_t b = around.offsets[v], e = around.offsets[v + 1];
+      if (e == b) continue;
+      // The other corners (x, face) of v's faces, sorted: a run of one x is the edge (v, x)
+      // with its faces. Valences are small, so a sorted list beats a hash map here.
+      others.clear();
+      for (uint32_t i = b; i < e; ++i) {
+        const uint32_t f = around.corners[i] / 3;
+        for (int k = 0; k < 3; ++k) {
+          const uint32_t x = tris[3 * f + k];
+          if (x != v) others.emplace_back(x, i - b);
+        }
+      }
+      std::sort(others.begin(), others.end());
+      for (size_t i = 0; i < others.size();) {
+        size_t j = i + 1;
+        while (j < others.size() && others[j].first == others[i].first) ++j;
+        if (others[i].first > v) {  // each edge once, at its lower vertex
+          c.boundaryEdges += (j - i) == 1;
+          c.nonManifoldEdges += (j - i) > 2;
+        }
+        i = j;
+      }
       if (e - b < 2) continue;
+      // Two faces around v are in the same fan when they share an edge (v, x).
       parent.resize(e - b);
       for (uint32_t i = 0; i < e - b; ++i) parent[i] = i;
       auto find = [&](uint32_t x) {
         while (parent[x] != x) x = parent[x] = parent[parent[x]];
         return x;
       };
-      // Two faces around v are in the same fan when they share an edge (v, x). Valences are
-      // small, so a sorted list of (x, face) pairs beats a hash map here.
-      others.clear();
-      for (uint32_t i = b; i < e; ++i) {
-        uint32_t f = around.corners[i] / 3;
-        for (int k = 0; k < 3; ++k) {
-          uint32_t x = tris[3 * f + k];
-          if (x != v) others.emplace_back(x, i - b);
-        }
-      }
-      std::sort(others.begin(), others.end());
       for (size_t i = 1; i < others.size(); ++i)
         if (others[i].first == others[i - 1].first) parent[find(others[i].second)] = find(others[i - 1].second);
       uint32_t roots = 0;
       for (uint32_t i = 0; i < e - b; ++i) roots += find(i) == i;
-      count += roots > 1;
+      c.nonManifoldVertices += roots > 1;
     }
-    counts[t] = count;
+    counts[t] = c;
   });
-  uint32_t total = 0;
-  for (uint32_t c : counts) total += c;
+  TopologyCounts total;
+  for (const TopologyCounts& c : counts) {
+    total.nonManifoldVertices += c.nonManifoldVertices;
+    total.boundaryEdges += c.boundaryEdges;
+    total.nonManifoldEdges += c.nonManifoldEdges;
+  }
   return total;
 }
 
-std::vector<glm::dvec3> angleWeightedNormals(const std::vector<glm::dvec3>& positions,
-                                             const std::vector<uint32_t>& triangles, const CornerIndex& around,
-                                             std::vector<uint8_t>* valid, unsigned threads);
+detail::ScratchVector<glm::dvec3> angleWeightedNormals(std::span<const glm::dvec3> positions,
+                                                      std::span<const uint32_t> triangles, const CornerIndex& around,
+                                                      std::vector<uint8_t>* valid, unsigned threads);
 
 } // namespace
 
@@ -131,14 +150,26 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
   for (size_t i = 0; i < n; ++i) rep[i] = uint32_t(i);
   auto ok = [&](size_t i) { return (eligible.empty() || eligible[i]) && finite(positions[i]); };
 
-  glm::dvec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+  const unsigned tn = detail::resolveThreadCount(threads, n, 4096);
+  // The box of the eligible vertices, per range, then combined.
+  std::vector<glm::dvec3> los(tn, glm::dvec3(std::numeric_limits<double>::max())),
+      his(tn, glm::dvec3(-std::numeric_limits<double>::max()));
+  std::vector<uint8_t> anys(tn, 0);
+  detail::parallelRanges(n, tn, [&](unsigned t, size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i)
+      if (ok(i)) {
+        los[t] = glm::min(los[t], glm::dvec3(positions[i]));
+        his[t] = glm::max(his[t], glm::dvec3(positions[i]));
+        anys[t] = 1;
+      }
+  });
+  glm::dvec3 lo = los[0], hi = his[0];
   bool any = false;
-  for (size_t i = 0; i < n; ++i)
-    if (ok(i)) {
-      lo = glm::min(lo, glm::dvec3(positions[i]));
-      hi = glm::max(hi, glm::dvec3(positions[i]));
-      any = true;
-    }
+  for (unsigned t = 0; t < tn; ++t) {
+    lo = glm::min(lo, los[t]);
+    hi = glm::max(hi, his[t]);
+    any = any || anys[t];
+  }
   if (!any) return rep;
   // Cells four tolerances wide: a partner can only lie in a neighbouring cell along an axis
   // where the vertex is within one tolerance of the cell's face, so most lookups touch one
@@ -161,35 +192,55 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
   // vertex's earlier neighbours within tolerance, whatever they became, looked up in the
   // (cell, index)-sorted list of eligible vertices; then, in index order, the rule applied to
   // those lists alone. Only vertices with a partner (split copies) take part in the second.
-  const unsigned tn = detail::resolveThreadCount(threads, n, 4096);
-  std::vector<uint64_t> keyOf(n, UINT64_MAX);
+  detail::ScratchVector<uint64_t> keyOf(n);
   detail::parallelFor(n, tn, [&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i)
-      if (ok(i)) keyOf[i] = key(cellOf(scaled(positions[i])));
+      keyOf[i] = ok(i) ? key(cellOf(scaled(positions[i]))) : UINT64_MAX;
   });
-  std::vector<std::pair<uint64_t, uint32_t>> cells;
-  cells.reserve(n);
-  for (size_t i = 0; i < n; ++i)
-    if (keyOf[i] != UINT64_MAX) cells.emplace_back(keyOf[i], uint32_t(i));
+  struct CellEntry {  // trivial: filled by the compaction, not zeroed first
+    uint64_t key;
+    uint32_t index;
+    bool operator<(const CellEntry& o) const { return key != o.key ? key < o.key : index < o.index; }
+  };
+  detail::ScratchVector<CellEntry> cells(n);
+  cells.resize(detail::parallelCompact(
+      n, tn, [&](size_t i) { return keyOf[i] != UINT64_MAX; },
+      [&](size_t i, size_t slot) { cells[slot] = {keyOf[i], uint32_t(i)}; }));
   detail::parallelSort(cells.begin(), cells.end(), tn);  // (key, index): no ties
   // Each occupied cell's run in `cells`, found through an open-addressing table (built once,
   // read by every thread): a lookup costs a probe or two instead of a binary search.
-  struct Run {
-    uint64_t key = UINT64_MAX;
-    uint32_t begin = 0, end = 0;
+  struct Run {  // trivial, so that the table is emptied by a parallel loop
+    uint64_t key;  // UINT64_MAX: empty
+    uint32_t begin, end;
   };
   size_t slots = 16;
   while (slots < 2 * cells.size()) slots *= 2;
-  std::vector<Run> table(slots);
+  detail::ScratchVector<Run> table(slots);
+  detail::parallelFor(slots, tn, [&](size_t b, size_t e) {
+    for (size_t h = b; h < e; ++h) table[h] = {UINT64_MAX, 0, 0};
+  });
   auto slotOf = [&](uint64_t k) { return size_t((k * 0x9E3779B97F4A7C15ull) >> 17) & (slots - 1); };
-  for (size_t b = 0; b < cells.size();) {
-    size_t e = b;
-    while (e < cells.size() && cells[e].first == cells[b].first) ++e;
-    size_t h = slotOf(cells[b].first);
-    while (table[h].key != UINT64_MAX) h = (h + 1) & (slots - 1);
-    table[h] = {cells[b].first, uint32_t(b), uint32_t(e)};
-    b = e;
-  }
+  // Filled in parallel: each range inserts the runs that begin in it (a run may end past the
+  // range), claiming a free slot with a compare-and-swap on its key; keys are unique, so the
+  // table holds the same runs whatever the thread count (only their slots may differ).
+  detail::parallelRanges(cells.size(), tn, [&](unsigned, size_t rb, size_t re) {
+    size_t b = rb;
+    while (b > 0 && b < re && cells[b].key == cells[b - 1].key) ++b;  // began in an earlier range
+    while (b < re) {
+      size_t e = b;
+      while (e < cells.size() && cells[e].key == cells[b].key) ++e;
+      const uint64_t k = cells[b].key;
+      for (size_t h = slotOf(k);; h = (h + 1) & (slots - 1)) {
+        uint64_t expected = UINT64_MAX;
+        if (std::atomic_ref<uint64_t>(table[h].key).compare_exchange_strong(expected, k, std::memory_order_relaxed)) {
+          table[h].begin = uint32_t(b);
+          table[h].end = uint32_t(e);
+          break;
+        }
+      }
+      b = e;
+    }
+  });
   auto runOf = [&](uint64_t k) -> const Run* {
     for (size_t h = slotOf(k);; h = (h + 1) & (slots - 1)) {
       if (table[h].key == k) return &table[h];
@@ -213,8 +264,8 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
           for (int dx = from.x; dx <= to.x; ++dx) {
             const Run* run = runOf(key(c + glm::ivec3(dx, dy, dz)));
             if (!run) continue;
-            for (uint32_t r = run->begin; r < run->end && cells[r].second < i; ++r) {
-              const uint32_t j = cells[r].second;
+            for (uint32_t r = run->begin; r < run->end && cells[r].index < i; ++r) {
+              const uint32_t j = cells[r].index;
               glm::dvec3 d = glm::dvec3(positions[j]) - glm::dvec3(positions[i]);
               if (glm::dot(d, d) <= tol2) partners[t].emplace_back(uint32_t(i), j);
             }
@@ -234,17 +285,17 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
   return rep;
 }
 
-std::vector<glm::dvec3> angleWeightedNormals(const std::vector<glm::dvec3>& positions,
-                                             const std::vector<uint32_t>& triangles,
-                                             std::vector<uint8_t>* valid, unsigned threads) {
+detail::ScratchVector<glm::dvec3> angleWeightedNormals(std::span<const glm::dvec3> positions,
+                                                      std::span<const uint32_t> triangles,
+                                                      std::vector<uint8_t>* valid, unsigned threads) {
   return angleWeightedNormals(positions, triangles, cornerIndex(triangles, positions.size(), threads), valid, threads);
 }
 
 namespace {
 
-std::vector<glm::dvec3> angleWeightedNormals(const std::vector<glm::dvec3>& positions,
-                                             const std::vector<uint32_t>& triangles, const CornerIndex& around,
-                                             std::vector<uint8_t>* valid, unsigned threads) {
+detail::ScratchVector<glm::dvec3> angleWeightedNormals(std::span<const glm::dvec3> positions,
+                                                      std::span<const uint32_t> triangles, const CornerIndex& around,
+                                                      std::vector<uint8_t>* valid, unsigned threads) {
   const size_t nv = positions.size(), nf = triangles.size() / 3;
   const unsigned tn = detail::resolveThreadCount(threads, std::max(nv, nf), 4096);
   // The corner angle from the edge vectors: atan2(|a × b|, a · b) stays accurate near 0 and π.
@@ -252,18 +303,18 @@ std::vector<glm::dvec3> angleWeightedNormals(const std::vector<glm::dvec3>& posi
     return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
   };
   // Unit face normals (zero for a face without one: it contributes nothing), in parallel.
-  std::vector<glm::dvec3> faceNormal(nf, glm::dvec3(0.0));
+  detail::ScratchVector<glm::dvec3> faceNormal(nf);
   detail::parallelFor(nf, tn, [&](size_t b, size_t e) {
     for (size_t f = b; f < e; ++f) {
       const uint32_t* t = &triangles[3 * f];
       glm::dvec3 fn = glm::cross(positions[t[1]] - positions[t[0]], positions[t[2]] - positions[t[0]]);
       double len = glm::length(fn);
-      if (len > 0.0 && std::isfinite(len)) faceNormal[f] = fn / len;
+      faceNormal[f] = len > 0.0 && std::isfinite(len) ? fn / len : glm::dvec3(0.0);
     }
   });
   // Each vertex gathers its corners in ascending face order: the order (and so the sums, to
   // the bit) of a face-order scatter, independent of the thread count.
-  std::vector<glm::dvec3> sum(nv, glm::dvec3(0.0));
+  detail::ScratchVector<glm::dvec3> sum(nv);  // every entry set below
   if (valid) valid->assign(nv, 1);
   detail::parallelFor(nv, tn, [&](size_t b, size_t e) {
     for (size_t v = b; v < e; ++v) {
@@ -333,16 +384,20 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
     const double diag = glm::length(glm::dvec3(hi) - glm::dvec3(lo));
 
     // Faces with out-of-range indices or non-finite corners.
-    std::vector<uint32_t> kept;
-    kept.reserve(mesh.indices.size());
-    uint32_t invalid = 0;
-    for (size_t f = 0; f < mesh.indices.size(); f += 3) {
-      const uint32_t* t = &mesh.indices[f];
-      bool good = true;
-      for (int k = 0; k < 3; ++k) good = good && t[k] < n && finiteVertex[t[k]];
-      if (good) kept.insert(kept.end(), t, t + 3);
-      else ++invalid;
-    }
+    const size_t inputFaces = mesh.indices.size() / 3;
+    const unsigned tf = detail::resolveThreadCount(options.threads, inputFaces, 4096);
+    detail::ScratchVector<uint32_t> kept(mesh.indices.size());
+    const size_t keptFaces = detail::parallelCompact(
+        inputFaces, tf,
+        [&](size_t f) {
+          const uint32_t* t = &mesh.indices[3 * f];
+          bool good = true;
+          for (int k = 0; k < 3; ++k) good = good && t[k] < n && finiteVertex[t[k]];
+          return good;
+        },
+        [&](size_t f, size_t slot) { std::copy_n(&mesh.indices[3 * f], 3, &kept[3 * slot]); });
+    kept.resize(3 * keptFaces);
+    const uint32_t invalid = uint32_t(inputFaces - keptFaces);
     if (invalid) {
       rep.droppedInvalidFaces += invalid;
       addWarning(rep, plural(invalid, "face", "faces") +
@@ -355,66 +410,64 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
     for (size_t v = 0; v < n; ++v) welded += mesh.weldedIndex[v] != v;
     rep.weldedVertices = welded;
 
-    // Degenerate (zero-area after welding) and duplicate faces.
+    // Degenerate (zero-area after welding) and duplicate faces. Every face's sorted welded
+    // corners (its key; degenerate faces get none), then the faces grouped by their lowest
+    // welded corner (a counting sort, input order kept within a group): duplicates share a
+    // group, and within each the first face (in input order) of every key is kept.
     const double minCross = 1e-12 * diag * diag;
-    // Non-degenerate faces with their sorted welded corners; a stable sort of those keys
-    // finds duplicates, and the first face (in input order) of each group is kept.
-    struct Keyed {
-      TriKey key;
-      uint32_t face;
-    };
-    // Per contiguous range of faces, then laid end to end: the order of a sequential loop.
     const size_t faceCount = kept.size() / 3;
-    const unsigned tf = detail::resolveThreadCount(options.threads, faceCount, 4096);
-    std::vector<std::vector<Keyed>> keyedParts(tf);
-    std::vector<uint32_t> degenerateParts(tf, 0);
-    detail::parallelRanges(faceCount, tf, [&](unsigned t, size_t fb, size_t fe) {
-      std::vector<Keyed>& out = keyedParts[t];
-      out.reserve(fe - fb);
+    constexpr uint32_t kDegenerate = UINT32_MAX;
+    detail::ScratchVector<TriKey> keys(faceCount);
+    detail::parallelFor(faceCount, tf, [&](size_t fb, size_t fe) {
       for (size_t face = fb; face < fe; ++face) {
         const size_t f = 3 * face;
-        uint32_t w[3] = {mesh.weldedIndex[kept[f]], mesh.weldedIndex[kept[f + 1]],
-                         mesh.weldedIndex[kept[f + 2]]};
+        uint32_t w[3] = {mesh.weldedIndex[kept[f]], mesh.weldedIndex[kept[f + 1]], mesh.weldedIndex[kept[f + 2]]};
         glm::dvec3 a(mesh.positions[w[0]]), b(mesh.positions[w[1]]), c(mesh.positions[w[2]]);
         double cross = glm::length(glm::cross(b - a, c - a));
+        TriKey& key = keys[face];
         if (w[0] == w[1] || w[1] == w[2] || w[0] == w[2] || !(cross > minCross)) {
-          ++degenerateParts[t];
+          key.v[0] = key.v[1] = key.v[2] = kDegenerate;
           continue;
         }
-        TriKey key{{w[0], w[1], w[2]}};
+        key = TriKey{{w[0], w[1], w[2]}};
         std::sort(key.v, key.v + 3);
-        out.push_back({key, uint32_t(face)});
       }
     });
-    std::vector<Keyed> keyed;
-    uint32_t degenerate = 0, duplicate = 0;
-    {
-      size_t total = 0;
-      for (const auto& part : keyedParts) total += part.size();
-      keyed.reserve(total);
-      for (unsigned t = 0; t < tf; ++t) {
-        keyed.insert(keyed.end(), keyedParts[t].begin(), keyedParts[t].end());
-        degenerate += degenerateParts[t];
-        std::vector<Keyed>().swap(keyedParts[t]);
+    detail::ScratchVector<uint32_t> lowest(faceCount);
+    detail::parallelFor(faceCount, tf, [&](size_t b, size_t e) {
+      for (size_t f = b; f < e; ++f) lowest[f] = keys[f].v[0] == kDegenerate ? uint32_t(n) : keys[f].v[0];
+    });
+    // Group n holds the degenerate faces.
+    const CornerIndex groups = cornerIndex(lowest, n + 1, options.threads);
+    std::vector<uint8_t> drop(faceCount, 0);
+    const unsigned tg = detail::resolveThreadCount(options.threads, n, 4096);
+    std::vector<uint32_t> duplicateParts(tg, 0);
+    detail::parallelRanges(n, tg, [&](unsigned t, size_t vb, size_t ve) {
+      std::vector<std::pair<uint64_t, uint32_t>> group;  // ((v1, v2), face)
+      for (size_t v = vb; v < ve; ++v) {
+        const uint32_t b = groups.offsets[v], e = groups.offsets[v + 1];
+        if (e - b < 2) continue;
+        group.clear();
+        for (uint32_t i = b; i < e; ++i) {
+          const uint32_t face = groups.corners[i];
+          group.emplace_back((uint64_t(keys[face].v[1]) << 32) | keys[face].v[2], face);
+        }
+        std::sort(group.begin(), group.end());
+        for (size_t i = 1; i < group.size(); ++i)
+          if (group[i].first == group[i - 1].first) {
+            drop[group[i].second] = 1;
+            ++duplicateParts[t];
+          }
       }
-    }
-    std::vector<Keyed> order = keyed;
-    detail::parallelSort(
-        order.begin(), order.end(), detail::resolveThreadCount(options.threads, order.size(), 4096),
-        [](const Keyed& x, const Keyed& y) {
-          return std::lexicographical_compare(x.key.v, x.key.v + 3, y.key.v, y.key.v + 3);
-        },
-        /*stable=*/true);
-    std::vector<uint8_t> drop(kept.size() / 3, 0);
-    for (size_t i = 1; i < order.size(); ++i)
-      if (order[i].key == order[i - 1].key) {
-        drop[order[i].face] = 1;
-        ++duplicate;
-      }
-    std::vector<uint32_t> clean;
-    clean.reserve(keyed.size() * 3);
-    for (const Keyed& k : keyed)
-      if (!drop[k.face]) clean.insert(clean.end(), &kept[3 * size_t(k.face)], &kept[3 * size_t(k.face)] + 3);
+    });
+    const uint32_t degenerate = groups.offsets[n + 1] - groups.offsets[n];
+    uint32_t duplicate = 0;
+    for (uint32_t d : duplicateParts) duplicate += d;
+    // The kept faces, compacted from `kept` straight into the mesh's index list (at most as
+    // long; untouched when no face is left, the error below).
+    const size_t cleanFaces = detail::parallelCompact(
+        faceCount, tf, [&](size_t f) { return keys[f].v[0] != kDegenerate && !drop[f]; },
+        [&](size_t f, size_t slot) { std::copy_n(&kept[3 * f], 3, &mesh.indices[3 * slot]); });
     if (degenerate) {
       rep.droppedDegenerateFaces += degenerate;
       addWarning(rep, plural(degenerate, "zero-area face", "zero-area faces") + " dropped");
@@ -423,47 +476,25 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
       rep.droppedDuplicateFaces += duplicate;
       addWarning(rep, plural(duplicate, "duplicate face", "duplicate faces") + " dropped");
     }
-    if (clean.empty())
+    if (cleanFaces == 0)
       return makeError(ErrorCode::InvalidMesh,
                        "mesh '" + mesh.name + "' has no usable face (all " +
                            std::to_string(mesh.indices.size() / 3) +
                            " are degenerate, duplicate or invalid)");
-    mesh.indices.swap(clean);
+    mesh.indices.resize(3 * cleanFaces);
 
-    // Topology on the welded faces.
-    const unsigned te = detail::resolveThreadCount(options.threads, mesh.indices.size(), 4096);
-    std::vector<uint32_t> wtris(mesh.indices.size());
-    std::vector<uint64_t> edges(wtris.size());
-    detail::parallelFor(wtris.size() / 3, te, [&](size_t fb, size_t fe) {
-      for (size_t f = 3 * fb; f < 3 * fe; f += 3) {
-        for (int k = 0; k < 3; ++k) wtris[f + k] = mesh.weldedIndex[mesh.indices[f + k]];
-        for (int k = 0; k < 3; ++k) edges[f + k] = edgeKey(wtris[f + k], wtris[f + (k + 1) % 3]);
-      }
+    // Topology on the welded faces; one corner index serves the counts and the normals.
+    const unsigned te = detail::resolveThreadCount(options.threads, mesh.indices.size() / 3, 4096);
+    detail::ScratchVector<uint32_t> wtris(mesh.indices.size());
+    detail::parallelFor(wtris.size(), te, [&](size_t b, size_t e) {
+      for (size_t i = b; i < e; ++i) wtris[i] = mesh.weldedIndex[mesh.indices[i]];
     });
-    detail::parallelSort(edges.begin(), edges.end(), te);
-    // Runs of equal keys, counted per range; a range starts at the first run that begins in it.
-    std::vector<uint32_t> boundaryParts(te, 0), nonManifoldParts(te, 0);
-    detail::parallelRanges(edges.size(), te, [&](unsigned t, size_t b, size_t e) {
-      size_t i = b;
-      while (i > 0 && i < e && edges[i] == edges[i - 1]) ++i;  // the run began in an earlier range
-      while (i < e) {
-        size_t j = i;
-        while (j < edges.size() && edges[j] == edges[i]) ++j;
-        boundaryParts[t] += (j - i) == 1;
-        nonManifoldParts[t] += (j - i) > 2;
-        i = j;
-      }
-    });
-    uint32_t boundary = 0, nonManifold = 0;
-    for (unsigned t = 0; t < te; ++t) {
-      boundary += boundaryParts[t];
-      nonManifold += nonManifoldParts[t];
-    }
+    const CornerIndex around = cornerIndex(wtris, n, options.threads);
+    const TopologyCounts topology = countTopologyDefects(wtris, around, options.threads);
+    const uint32_t boundary = topology.boundaryEdges, nonManifold = topology.nonManifoldEdges;
     rep.boundaryEdges = boundary;
     rep.nonManifoldEdges = nonManifold;
-    // One corner index of the welded faces serves the fan count and the normals.
-    const CornerIndex around = cornerIndex(wtris, n, options.threads);
-    rep.nonManifoldVertices = countNonManifoldVertices(wtris, around, options.threads);
+    rep.nonManifoldVertices = topology.nonManifoldVertices;
     if (boundary)
       addWarning(rep, plural(boundary, "boundary edge", "boundary edges") +
                           " (open mesh): one-sided curvature estimates there");
@@ -484,10 +515,12 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
                           " used by no face: zero curvature");
 
     // Normals: computed on the welded topology when missing, per vertex when broken.
-    std::vector<glm::dvec3> wpos(n);
-    for (size_t v = 0; v < n; ++v) wpos[v] = glm::dvec3(mesh.positions[v]);
+    detail::ScratchVector<glm::dvec3> wpos(n);
+    detail::parallelFor(n, te, [&](size_t b, size_t e) {
+      for (size_t v = b; v < e; ++v) wpos[v] = glm::dvec3(mesh.positions[v]);
+    });
     std::vector<uint8_t> valid;
-    std::vector<glm::dvec3> computed = angleWeightedNormals(wpos, wtris, around, &valid, options.threads);
+    const detail::ScratchVector<glm::dvec3> computed = angleWeightedNormals(wpos, wtris, around, &valid, options.threads);
     if (mesh.normals.size() != n) {
       if (!mesh.normals.empty())
         addWarning(rep, "normal count does not match the vertex count: normals recomputed");
@@ -524,42 +557,98 @@ Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh, unsigned threads) {
     if (mesh.weldedIndex.size() != n || mesh.normals.size() != n)
       return makeError(ErrorCode::InvalidArgument, "buildWeldedMesh needs a mesh that repairMesh accepted");
     WeldedMesh w;
-    w.vertexOf.assign(n, UINT32_MAX);
-    for (size_t v = 0; v < n; ++v) {
-      uint32_t r = mesh.weldedIndex[v];
-      if (r >= n || mesh.weldedIndex[r] != r)
-        return makeError(ErrorCode::InvalidArgument, "weldedIndex is not a map to representatives");
-      if (w.vertexOf[r] == UINT32_MAX) {
-        w.vertexOf[r] = uint32_t(w.representative.size());
-        w.representative.push_back(r);
+    // Welded vertices are numbered in the order their representatives first appear. repairMesh
+    // merges copies into earlier vertices, so each representative appears at its own index
+    // first: then a count per range numbers them in parallel and each welded normal sums its
+    // copies' in vertex order (the representative's first; copies are few and are added one
+    // after another). Any other map to representatives takes the sequential loop.
+    const unsigned tn = detail::resolveThreadCount(threads, n, 4096);
+    std::vector<uint32_t> firstOf(tn + 1, 0);
+    std::vector<uint8_t> bad(tn, 0), later(tn, 0);
+    detail::parallelRanges(n, tn, [&](unsigned t, size_t b, size_t e) {
+      uint32_t c = 0;
+      for (size_t v = b; v < e; ++v) {
+        const uint32_t r = mesh.weldedIndex[v];
+        if (r >= n || mesh.weldedIndex[r] != r) bad[t] = 1;
+        else later[t] |= r > v;
+        c += r == v;
       }
-      w.vertexOf[v] = w.vertexOf[r];
+      firstOf[t + 1] = c;
+    });
+    bool ordered = true;
+    for (unsigned t = 0; t < tn; ++t) {
+      if (bad[t]) return makeError(ErrorCode::InvalidArgument, "weldedIndex is not a map to representatives");
+      ordered = ordered && !later[t];
+      firstOf[t + 1] += firstOf[t];
     }
-    const size_t m = w.representative.size();
+    const size_t m = firstOf[tn];
+    w.vertexOf.resize(n);
+    w.representative.resize(m);
     w.positions.resize(m);
-    w.normals.assign(m, glm::dvec3(0.0));
-    for (size_t i = 0; i < m; ++i) w.positions[i] = glm::dvec3(mesh.positions[w.representative[i]]);
-    for (size_t v = 0; v < n; ++v) w.normals[w.vertexOf[v]] += glm::dvec3(mesh.normals[v]);
-    for (size_t i = 0; i < m; ++i) {
-      double len = glm::length(w.normals[i]);
-      // Copies with opposite normals cancel: fall back to the representative's own.
-      w.normals[i] = len > 1e-12 ? w.normals[i] / len : glm::dvec3(mesh.normals[w.representative[i]]);
+    w.normals.resize(m);
+    const unsigned tm = detail::resolveThreadCount(threads, m, 4096);
+    if (ordered) {
+      detail::parallelRanges(n, tn, [&](unsigned t, size_t b, size_t e) {
+        uint32_t next = firstOf[t];
+        for (size_t v = b; v < e; ++v)
+          if (mesh.weldedIndex[v] == v) {
+            w.vertexOf[v] = next;
+            w.representative[next++] = uint32_t(v);
+          }
+      });
+      std::vector<uint32_t> copies;  // ascending
+      for (size_t v = 0; v < n; ++v)
+        if (mesh.weldedIndex[v] != v) copies.push_back(uint32_t(v));
+      for (uint32_t v : copies) w.vertexOf[v] = w.vertexOf[mesh.weldedIndex[v]];
+      detail::parallelFor(m, tm, [&](size_t b, size_t e) {
+        for (size_t i = b; i < e; ++i) w.normals[i] = glm::dvec3(mesh.normals[w.representative[i]]);
+      });
+      for (uint32_t v : copies) w.normals[w.vertexOf[v]] += glm::dvec3(mesh.normals[v]);
+    } else {
+      std::fill(w.vertexOf.begin(), w.vertexOf.end(), UINT32_MAX);
+      std::fill(w.normals.begin(), w.normals.end(), glm::dvec3(0.0));
+      uint32_t next = 0;
+      for (size_t v = 0; v < n; ++v) {
+        const uint32_t r = mesh.weldedIndex[v];
+        if (w.vertexOf[r] == UINT32_MAX) {
+          w.vertexOf[r] = next;
+          w.representative[next++] = r;
+        }
+        w.vertexOf[v] = w.vertexOf[r];
+        w.normals[w.vertexOf[v]] += glm::dvec3(mesh.normals[v]);
+      }
     }
+    detail::parallelFor(m, tm, [&](size_t b, size_t e) {
+      for (size_t i = b; i < e; ++i) {
+        w.positions[i] = glm::dvec3(mesh.positions[w.representative[i]]);
+        double len = glm::length(w.normals[i]);
+        // Copies with opposite normals cancel: fall back to the representative's own.
+        w.normals[i] = len > 1e-12 ? w.normals[i] / len : glm::dvec3(mesh.normals[w.representative[i]]);
+      }
+    });
     w.triangles.resize(mesh.indices.size());
-    for (size_t i = 0; i < mesh.indices.size(); ++i) {
-      if (mesh.indices[i] >= n) return makeError(ErrorCode::InvalidArgument, "index out of range");
-      w.triangles[i] = w.vertexOf[mesh.indices[i]];
-    }
+    std::vector<uint8_t> outOfRange(tn, 0);
+    detail::parallelRanges(mesh.indices.size(), tn, [&](unsigned t, size_t b, size_t e) {
+      for (size_t i = b; i < e; ++i) {
+        if (mesh.indices[i] >= n) {
+          outOfRange[t] = 1;
+          break;
+        }
+        w.triangles[i] = w.vertexOf[mesh.indices[i]];
+      }
+    });
+    for (uint8_t o : outOfRange)
+      if (o) return makeError(ErrorCode::InvalidArgument, "index out of range");
     // Corner CSR, ascending corner order per vertex (a counting sort keeps it).
     CornerIndex around = cornerIndex(w.triangles, m, threads);
     w.cornerOffsets = std::move(around.offsets);
     w.corners = std::move(around.corners);
     // Vertex adjacency from the corners: each range of vertices lists its neighbours on its
     // own, then the lists are laid end to end.
-    const unsigned tn = detail::resolveThreadCount(threads, m, 4096);
-    std::vector<std::vector<uint32_t>> lists(tn);
-    w.neighbourOffsets.assign(m + 1, 0);
-    detail::parallelRanges(m, tn, [&](unsigned t, size_t b, size_t e) {
+    std::vector<std::vector<uint32_t>> lists(tm);
+    w.neighbourOffsets.resize(m + 1);
+    w.neighbourOffsets[0] = 0;
+    detail::parallelRanges(m, tm, [&](unsigned t, size_t b, size_t e) {
       std::vector<uint32_t> nb;
       for (size_t i = b; i < e; ++i) {
         nb.clear();
@@ -576,7 +665,7 @@ Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh, unsigned threads) {
     });
     for (size_t i = 0; i < m; ++i) w.neighbourOffsets[i + 1] += w.neighbourOffsets[i];
     w.neighbours.resize(w.neighbourOffsets[m]);
-    detail::parallelRanges(m, tn, [&](unsigned t, size_t b, size_t) {
+    detail::parallelRanges(m, tm, [&](unsigned t, size_t b, size_t) {
       std::copy(lists[t].begin(), lists[t].end(), w.neighbours.begin() + w.neighbourOffsets[b]);
     });
     return w;
@@ -586,22 +675,31 @@ Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh, unsigned threads) {
 }
 
 double medianWeldedEdgeLength(const WeldedMesh& w, unsigned threads) {
-  // The unique edges are the neighbour pairs (i, j > i): their lengths, per range of vertices,
-  // then the lower median by selection (the same element a sort would give).
+  // The unique edges are the neighbour pairs (i, j > i) (each list ascending, so those j are
+  // its tail): their lengths written per range of vertices at the range's offset, then the
+  // lower median by selection (the same element a sort would give).
   const size_t m = w.vertexCount();
   const unsigned tn = detail::resolveThreadCount(threads, m, 4096);
-  std::vector<std::vector<double>> parts(tn);
+  auto upperFirst = [&](size_t i) {
+    const auto b = w.neighbours.begin() + w.neighbourOffsets[i], e = w.neighbours.begin() + w.neighbourOffsets[i + 1];
+    return std::upper_bound(b, e, uint32_t(i));
+  };
+  std::vector<size_t> start(tn + 1, 0);
   detail::parallelRanges(m, tn, [&](unsigned t, size_t b, size_t e) {
-    for (size_t i = b; i < e; ++i)
-      for (uint32_t k = w.neighbourOffsets[i]; k < w.neighbourOffsets[i + 1]; ++k)
-        if (w.neighbours[k] > i) parts[t].push_back(glm::length(w.positions[i] - w.positions[w.neighbours[k]]));
+    size_t c = 0;
+    for (size_t i = b; i < e; ++i) c += size_t(w.neighbours.begin() + w.neighbourOffsets[i + 1] - upperFirst(i));
+    start[t + 1] = c;
   });
-  std::vector<double> lengths;
-  for (const auto& p : parts) lengths.insert(lengths.end(), p.begin(), p.end());
-  if (lengths.empty()) return 0.0;
-  const size_t mid = (lengths.size() - 1) / 2;
-  std::nth_element(lengths.begin(), lengths.begin() + mid, lengths.end());
-  return lengths[mid];
+  for (unsigned t = 0; t < tn; ++t) start[t + 1] += start[t];
+  if (start[tn] == 0) return 0.0;
+  detail::ScratchVector<double> lengths(start[tn]);
+  detail::parallelRanges(m, tn, [&](unsigned t, size_t b, size_t e) {
+    size_t at = start[t];
+    for (size_t i = b; i < e; ++i)
+      for (auto it = upperFirst(i), end = w.neighbours.begin() + w.neighbourOffsets[i + 1]; it != end; ++it)
+        lengths[at++] = glm::length(w.positions[i] - w.positions[*it]);
+  });
+  return detail::parallelSelectNonNegative(lengths, (lengths.size() - 1) / 2, tn);
 }
 
 } // namespace ar

@@ -26,12 +26,14 @@
 /// Dropped faces are removed from `Mesh::indices` itself, so the GPU stage never sees them.
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include <glm/glm.hpp>
 
 #include "engine/core/result.hpp"
 #include "engine/mesh/mesh.hpp"
+#include "engine/mesh/parallel.hpp"
 
 namespace ar {
 
@@ -66,21 +68,21 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
 /// split into triangles: measured on icosphere and jittered meshes it gives 2–3× smaller
 /// curvature errors (docs/OBJECT_SPACE.md). A vertex without faces, or whose sum vanishes,
 /// gets (0, 0, 1) and `valid[v] = 0`.
-std::vector<glm::dvec3> angleWeightedNormals(const std::vector<glm::dvec3>& positions,
-                                             const std::vector<uint32_t>& triangles,
-                                             std::vector<uint8_t>* valid = nullptr, unsigned threads = 0);
+detail::ScratchVector<glm::dvec3> angleWeightedNormals(std::span<const glm::dvec3> positions,
+                                                      std::span<const uint32_t> triangles,
+                                                      std::vector<uint8_t>* valid = nullptr, unsigned threads = 0);
 
 /// The position-welded topology of a repaired mesh: what the estimators work on.
-struct WeldedMesh {
-  std::vector<uint32_t> vertexOf;        ///< per split vertex: its welded vertex id
-  std::vector<uint32_t> representative;  ///< per welded vertex: the split vertex it stands for
-  std::vector<glm::dvec3> positions;     ///< per welded vertex
-  std::vector<glm::dvec3> normals;       ///< per welded vertex, unit (see buildWeldedMesh)
-  std::vector<uint32_t> triangles;       ///< faces in welded ids (3 per face)
-  std::vector<uint32_t> cornerOffsets;   ///< CSR: corners of vertex w are
-  std::vector<uint32_t> corners;         ///<   corners[cornerOffsets[w] .. cornerOffsets[w+1]), face*3+corner, ascending
-  std::vector<uint32_t> neighbourOffsets;///< CSR: edge-adjacent welded vertices of w are
-  std::vector<uint32_t> neighbours;      ///<   neighbours[neighbourOffsets[w] .. neighbourOffsets[w+1]), ascending
+struct WeldedMesh {  // ScratchVector: filled by parallel loops, never zeroed first
+  detail::ScratchVector<uint32_t> vertexOf;        ///< per split vertex: its welded vertex id
+  detail::ScratchVector<uint32_t> representative;  ///< per welded vertex: the split vertex it stands for
+  detail::ScratchVector<glm::dvec3> positions;     ///< per welded vertex
+  detail::ScratchVector<glm::dvec3> normals;       ///< per welded vertex, unit (see buildWeldedMesh)
+  detail::ScratchVector<uint32_t> triangles;       ///< faces in welded ids (3 per face)
+  detail::ScratchVector<uint32_t> cornerOffsets;   ///< CSR: corners of vertex w are
+  detail::ScratchVector<uint32_t> corners;         ///<   corners[cornerOffsets[w] .. cornerOffsets[w+1]), face*3+corner, ascending
+  detail::ScratchVector<uint32_t> neighbourOffsets;///< CSR: edge-adjacent welded vertices of w are
+  detail::ScratchVector<uint32_t> neighbours;      ///<   neighbours[neighbourOffsets[w] .. neighbourOffsets[w+1]), ascending
 
   size_t vertexCount() const { return positions.size(); }
   size_t triangleCount() const { return triangles.size() / 3; }

@@ -6,13 +6,47 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
+#include <cstring>
 #include <exception>
 #include <functional>
+#include <iterator>
+#include <memory>
+#include <new>
+#include <span>
+#include <type_traits>
 #include <thread>
 #include <utility>
 #include <vector>
 
 namespace ar::detail {
+
+/// An allocator whose value-less construct() default-initializes: a vector of trivial
+/// elements resized through it is left untouched, so that a large scratch array is first
+/// written (and its fresh pages faulted in) by the parallel loop that fills it, not zeroed by
+/// one thread beforehand.
+template <typename T>
+struct DefaultInitAllocator : std::allocator<T> {
+  template <typename U>
+  struct rebind {
+    using other = DefaultInitAllocator<U>;
+  };
+  DefaultInitAllocator() = default;
+  template <typename U>
+  DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+  template <typename U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <typename U, typename... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
+/// A scratch array whose resize(n) leaves trivial elements uninitialized (write every one).
+template <typename T>
+using ScratchVector = std::vector<T, DefaultInitAllocator<T>>;
 
 /// Number of worker threads to use: `requested`, or the hardware concurrency when 0,
 /// never more than one per `minPerThread` items and never less than 1.
@@ -61,30 +95,135 @@ void parallelFor(size_t n, unsigned threads, Body&& body) {
   parallelRanges(n, threads, [&](unsigned, size_t begin, size_t end) { body(begin, end); });
 }
 
+/// Stable parallel compaction: `keep(i)` for every i in [0, n) (once each, in parallel),
+/// then `emit(i, slot)` for the kept i with slot = the number of kept indices before i, so
+/// the kept ones keep their order. Returns how many were kept.
+template <typename Keep, typename Emit>
+size_t parallelCompact(size_t n, unsigned threads, Keep&& keep, Emit&& emit) {
+  threads = std::max(1u, threads);
+  std::vector<uint8_t> kept(n);
+  std::vector<size_t> start(threads + 1, 0);
+  parallelRanges(n, threads, [&](unsigned t, size_t b, size_t e) {
+    size_t c = 0;
+    for (size_t i = b; i < e; ++i) c += kept[i] = keep(i) ? 1 : 0;
+    start[t + 1] = c;
+  });
+  for (unsigned t = 0; t < threads; ++t) start[t + 1] += start[t];
+  parallelRanges(n, threads, [&](unsigned t, size_t b, size_t e) {
+    size_t slot = start[t];
+    for (size_t i = b; i < e; ++i)
+      if (kept[i]) emit(i, slot++);
+  });
+  return start[threads];
+}
+
+/// The k-th smallest (0-based) of `values`, which must be non-negative and not NaN, the same
+/// element std::nth_element gives, found in parallel: the values' bit patterns order like the
+/// values, so a histogram of their top 16 bits (per range, summed) names the bucket that holds
+/// rank k, and only that bucket's values are selected among. `values` is left unchanged.
+inline double parallelSelectNonNegative(std::span<const double> values, size_t k, unsigned threads) {
+  const size_t n = values.size();
+  threads = std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(std::max<size_t>(1, n / 65536))));
+  auto bucketOf = [](double v) {
+    v += 0.0;  // −0 → +0
+    uint64_t bits;
+    std::memcpy(&bits, &v, sizeof bits);
+    return static_cast<uint32_t>(bits >> 48);  // sign bit 0: 0 .. 0x7FFF
+  };
+  constexpr size_t kBuckets = 1u << 15;
+  std::vector<std::vector<size_t>> hist(threads);
+  parallelRanges(n, threads, [&](unsigned t, size_t b, size_t e) {
+    hist[t].assign(kBuckets, 0);
+    for (size_t i = b; i < e; ++i) ++hist[t][std::min<uint32_t>(bucketOf(values[i]), kBuckets - 1)];
+  });
+  size_t below = 0, bucket = 0;
+  for (; bucket < kBuckets; ++bucket) {
+    size_t c = 0;
+    for (unsigned t = 0; t < threads; ++t) c += hist[t][bucket];
+    if (below + c > k) break;
+    below += c;
+  }
+  std::vector<std::vector<double>> parts(threads);
+  parallelRanges(n, threads, [&](unsigned t, size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i)
+      if (std::min<uint32_t>(bucketOf(values[i]), kBuckets - 1) == bucket) parts[t].push_back(values[i]);
+  });
+  std::vector<double> in;
+  for (const auto& p : parts) in.insert(in.end(), p.begin(), p.end());
+  std::nth_element(in.begin(), in.begin() + static_cast<std::ptrdiff_t>(k - below), in.end());
+  return in[k - below];
+}
+
+/// The split of a stable merge of sorted [a, a + na) and [b, b + nb) at output position k:
+/// the i (so j = k − i) for which the merge's first k elements are a[0, i) and b[0, j), ties
+/// taken from a first (std::merge's order).
+template <typename It, typename Comp>
+size_t mergeSplit(It a, size_t na, It b, size_t nb, size_t k, Comp& comp) {
+  size_t lo = k > nb ? k - nb : 0, hi = std::min(k, na);
+  // The smallest i whose a[i] comes after b[k − i − 1] (a[i] > b[k − i − 1]): every a before
+  // it goes first. Within the loop i < na and j = k − i ≥ 1.
+  while (lo < hi) {
+    const size_t i = lo + (hi - lo) / 2, j = k - i;
+    if (!comp(*(b + static_cast<std::ptrdiff_t>(j - 1)), *(a + static_cast<std::ptrdiff_t>(i)))) lo = i + 1;
+    else hi = i;
+  }
+  return lo;
+}
+
 /// Sorts [first, last) with `comp` on `threads` threads: each sorts one contiguous chunk, then
-/// neighbouring chunks are merged pairwise (std::inplace_merge, stable), the merges of one
-/// round in parallel. With `stable` the chunks are stable-sorted, so the result is that of
-/// std::stable_sort for any thread count; without, the order of equivalent elements may
-/// depend on the thread count (use it for keys without ties, or where ties are identical).
+/// neighbouring chunks are merged pairwise round by round, every merge split at its output
+/// positions (mergeSplit) so that all threads work in every round, the last included. With
+/// `stable` the chunks are stable-sorted and the merges keep the order of equal elements, so
+/// the result is that of std::stable_sort for any thread count; without, the order of
+/// equivalent elements may depend on the thread count (use it for keys without ties, or where
+/// ties are identical). Needs a buffer of last − first elements beside the range.
 template <typename It, typename Comp>
 void parallelSort(It first, It last, unsigned threads, Comp comp, bool stable = false) {
+  using T = typename std::iterator_traits<It>::value_type;
   const size_t n = static_cast<size_t>(last - first);
   threads = std::max(1u, std::min<unsigned>(threads, static_cast<unsigned>(std::max<size_t>(1, n / 4096))));
-  auto bound = [&](size_t t) { return first + static_cast<std::ptrdiff_t>(n * t / threads); };  // chunk t's start
+  auto at = [](auto base, size_t i) { return base + static_cast<std::ptrdiff_t>(i); };
+  auto bound = [&](size_t t) { return n * t / threads; };  // chunk t's start
   parallelRanges(n, threads, [&](unsigned, size_t b, size_t e) {
-    if (stable) std::stable_sort(first + static_cast<std::ptrdiff_t>(b), first + static_cast<std::ptrdiff_t>(e), comp);
-    else std::sort(first + static_cast<std::ptrdiff_t>(b), first + static_cast<std::ptrdiff_t>(e), comp);
+    if (stable) std::stable_sort(at(first, b), at(first, e), comp);
+    else std::sort(at(first, b), at(first, e), comp);
   });
+  if (threads == 1) return;
+  std::vector<T> buffer(n);
+  bool inBuffer = false;  // where the current round's sorted runs are
   for (size_t width = 1; width < threads; width *= 2) {
-    const size_t merges = (threads + 2 * width - 1) / (2 * width);
-    parallelFor(merges, static_cast<unsigned>(merges), [&](size_t b, size_t e) {
-      for (size_t m = b; m < e; ++m) {
-        const size_t lo = m * 2 * width, mid = std::min<size_t>(lo + width, threads),
-                     hi = std::min<size_t>(lo + 2 * width, threads);
-        if (mid < hi) std::inplace_merge(bound(lo), bound(mid), bound(hi), comp);
-      }
-    });
+    // Every merge of this round (runs [lo, mid) and [mid, hi) of chunks) cut into output
+    // pieces of about n / threads elements; each thread merges its pieces.
+    struct Piece {
+      size_t lo, mid, hi, from, to;  // chunk bounds as element offsets; output [from, to)
+    };
+    std::vector<Piece> pieces;
+    for (size_t lo = 0; lo < threads; lo += 2 * width) {
+      const size_t mid = std::min<size_t>(lo + width, threads), hi = std::min<size_t>(lo + 2 * width, threads);
+      const size_t b = bound(lo), m = bound(mid), e = bound(hi);
+      const size_t parts = std::max<size_t>(1, hi - lo);
+      for (size_t p = 0; p < parts; ++p) pieces.push_back({b, m, e, b + (e - b) * p / parts, b + (e - b) * (p + 1) / parts});
+    }
+    auto run = [&](auto src, auto dst) {
+      parallelFor(pieces.size(), threads, [&](size_t pb, size_t pe) {
+        for (size_t q = pb; q < pe; ++q) {
+          const Piece& p = pieces[q];
+          const size_t na = p.mid - p.lo, nb = p.hi - p.mid;
+          const size_t i0 = mergeSplit(at(src, p.lo), na, at(src, p.mid), nb, p.from - p.lo, comp);
+          const size_t i1 = mergeSplit(at(src, p.lo), na, at(src, p.mid), nb, p.to - p.lo, comp);
+          const size_t j0 = p.from - p.lo - i0, j1 = p.to - p.lo - i1;
+          std::merge(std::make_move_iterator(at(src, p.lo + i0)), std::make_move_iterator(at(src, p.lo + i1)),
+                     std::make_move_iterator(at(src, p.mid + j0)), std::make_move_iterator(at(src, p.mid + j1)),
+                     at(dst, p.from), comp);
+        }
+      });
+    };
+    if (inBuffer) run(buffer.begin(), first);
+    else run(first, buffer.begin());
+    inBuffer = !inBuffer;
   }
+  if (inBuffer)
+    parallelFor(n, threads, [&](size_t b, size_t e) { std::move(at(buffer.begin(), b), at(buffer.begin(), e), at(first, b)); });
 }
 
 template <typename It>

@@ -1,0 +1,101 @@
+// The object-space stage's parallel helpers (engine/mesh/parallel.hpp): results that do not
+// depend on the thread count.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <random>
+#include <utility>
+#include <vector>
+
+#include "engine/mesh/parallel.hpp"
+
+namespace {
+
+// Keys from a small range (many ties) with their input position as payload: a stable sort
+// keeps equal keys in input order, which any unstable merge or a wrong merge split breaks.
+std::vector<std::pair<int, int>> tiedKeys(size_t n, int range, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> key(0, range - 1);
+  std::vector<std::pair<int, int>> v(n);
+  for (size_t i = 0; i < n; ++i) v[i] = {key(rng), int(i)};
+  return v;
+}
+
+TEST(ParallelSort, StableSortGivesStdStableSortForAnyThreadCount) {
+  const auto byKey = [](const std::pair<int, int>& a, const std::pair<int, int>& b) { return a.first < b.first; };
+  // Sizes that give 1 to 7 chunks (4096 elements at least per chunk), uneven splits, and
+  // key ranges from all-equal to almost unique; every round of merges, the last included.
+  for (size_t n : {size_t(0), size_t(5), size_t(4096 * 2 + 3), size_t(4096 * 7 + 11), size_t(100000)})
+    for (int range : {1, 3, 1000, 1 << 30})
+      for (unsigned threads = 1; threads <= 7; ++threads) {
+        auto v = tiedKeys(n, range, unsigned(n * 31 + range + threads));
+        auto expected = v;
+        std::stable_sort(expected.begin(), expected.end(), byKey);
+        ar::detail::parallelSort(v.begin(), v.end(), threads, byKey, /*stable=*/true);
+        ASSERT_EQ(v, expected) << "n " << n << ", key range " << range << ", " << threads << " threads";
+      }
+}
+
+TEST(ParallelSort, UnstableSortOrdersDistinctKeys) {
+  for (unsigned threads = 1; threads <= 5; ++threads) {
+    std::vector<uint64_t> v(50000);
+    std::mt19937_64 rng(threads);
+    for (auto& x : v) x = rng();
+    auto expected = v;
+    std::sort(expected.begin(), expected.end());
+    ar::detail::parallelSort(v.begin(), v.end(), threads);
+    ASSERT_EQ(v, expected) << threads << " threads";
+  }
+}
+
+TEST(ParallelSort, MergeSplitTakesTiesFromTheFirstRun) {
+  // a = [1 2 2 3], b = [2 2 4]: the stable merge is a1 a2 a2 b2 b2 a3 b4.
+  const std::vector<int> a = {1, 2, 2, 3}, b = {2, 2, 4};
+  std::less<int> comp;
+  const size_t expected[] = {0, 1, 2, 3, 3, 3, 4, 4};  // a's share of the first k, k = 0..7
+  for (size_t k = 0; k <= 7; ++k)
+    EXPECT_EQ(ar::detail::mergeSplit(a.begin(), a.size(), b.begin(), b.size(), k, comp), expected[k]) << "k " << k;
+}
+
+TEST(ParallelSelect, GivesTheElementNthElementGives) {
+  // Ties, zeros (also −0), values spread over many exponents and clustered in one bucket of
+  // the histogram, sizes below and above the parallel threshold, every rank class.
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (size_t n : {size_t(1), size_t(2), size_t(1000), size_t(300000)})
+    for (int kind = 0; kind < 4; ++kind) {
+      std::vector<double> v(n);
+      for (size_t i = 0; i < n; ++i) {
+        const double u = unit(rng);
+        v[i] = kind == 0 ? std::ldexp(u, int(rng() % 60) - 30)  // many exponents
+               : kind == 1 ? 1.0 + u * 1e-6                     // one bucket
+               : kind == 2 ? double(rng() % 4)                  // ties and zeros
+                           : (i % 2 ? -0.0 : u);                // −0 beside positives
+      }
+      for (size_t k : {size_t(0), (n - 1) / 2, n * 9 / 10, n - 1})
+        for (unsigned threads : {1u, 2u, 3u}) {
+          auto sorted = v;
+          std::nth_element(sorted.begin(), sorted.begin() + std::ptrdiff_t(k), sorted.end());
+          EXPECT_EQ(ar::detail::parallelSelectNonNegative(v, k, threads), sorted[k])
+              << "n " << n << ", kind " << kind << ", k " << k << ", " << threads << " threads";
+        }
+    }
+}
+
+TEST(ParallelCompact, KeepsTheOrderForAnyThreadCount) {
+  const size_t n = 100003;
+  for (unsigned threads = 1; threads <= 5; ++threads) {
+    std::vector<size_t> out(n, SIZE_MAX);
+    const size_t kept = ar::detail::parallelCompact(
+        n, threads, [](size_t i) { return i % 3 == 1 || i % 7 == 0; }, [&](size_t i, size_t slot) { out[slot] = i; });
+    std::vector<size_t> expected;
+    for (size_t i = 0; i < n; ++i)
+      if (i % 3 == 1 || i % 7 == 0) expected.push_back(i);
+    out.resize(kept);
+    EXPECT_EQ(out, expected) << threads << " threads";
+  }
+}
+
+} // namespace
