@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <map>
 
 #include "engine/scene/gpu_mesh.hpp"
@@ -250,17 +251,57 @@ Result<void> FrameRenderer::setGeometry(const GBufferGeometry& geometry) {
   return impl_->gbuffer->setGeometry(geometry);
 }
 
-bool copyComponent(const float* src, size_t components, size_t component, size_t pixels, float* dst) {
-  // v·0 is 0 for a finite v and NaN otherwise: the check rides on the copy (a vectorized
-  // sum) instead of a second pass over every channel.
-  float poison = 0.0f;
-  const float* s = src + component;
-  for (size_t k = 0; k < pixels; ++k) {
-    const float v = s[k * components];
-    dst[k] = v;
-    poison += v * 0.0f;
+namespace {
+
+// One chunk of texels stays in cache while each wanted component is copied out of it, so the
+// staging memory is read once however many planes it feeds. The non-finite check is an
+// integer test of the exponent bits, OR-reduced (a float sum would not vectorize).
+template <size_t C>
+bool splitChunked(const float* src, size_t pixels, float* const* dst, float* rgb) {
+  constexpr size_t kChunk = 1024;
+  uint32_t bad = 0;
+  for (size_t k0 = 0; k0 < pixels; k0 += kChunk) {
+    const size_t n = std::min(kChunk, pixels - k0);
+    const float* s = src + k0 * C;
+    for (size_t c = 0; c < C; ++c) {
+      if (!dst[c]) continue;
+      float* d = dst[c] + k0;
+      for (size_t k = 0; k < n; ++k) {
+        const float v = s[k * C + c];
+        uint32_t bits;
+        std::memcpy(&bits, &v, sizeof bits);
+        bad |= uint32_t((bits & 0x7F800000u) == 0x7F800000u);
+        d[k] = v;
+      }
+    }
+    if constexpr (C >= 3) {
+      if (rgb) {
+        float* d = rgb + 3 * k0;
+        for (size_t k = 0; k < n; ++k)
+          for (size_t c = 0; c < 3; ++c) d[3 * k + c] = s[k * C + c];
+      }
+    }
   }
-  return poison == 0.0f;
+  return bad == 0;
+}
+
+} // namespace
+
+bool splitComponents(const float* src, size_t components, size_t pixels, float* const* dst, float* rgb) {
+  switch (components) {
+    case 1: return splitChunked<1>(src, pixels, dst, nullptr);
+    case 2: return splitChunked<2>(src, pixels, dst, nullptr);
+    case 3: return splitChunked<3>(src, pixels, dst, rgb);
+    case 4: return splitChunked<4>(src, pixels, dst, rgb);
+    default: return false;
+  }
+}
+
+bool copyComponent(const float* src, size_t components, size_t component, size_t pixels, float* dst) {
+  float* planes[4] = {nullptr, nullptr, nullptr, nullptr};
+  if (components == 0 || components > 4 || component >= components) return false;
+  planes[component] = dst;
+  return splitComponents(src, components, pixels, planes);
 }
 
 Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBuffer)>& before) {
@@ -297,23 +338,44 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
     const uint32_t comps = formatChannels(format);
     return im.staging.read(ctx, graph_->image(h), format, out.width, out.height, externalStateOf(Access::TransferRead),
                            [&](const void* p, size_t bytes) {
-                             const float* src = static_cast<const float*>(p);
                              (void)bytes;  // pixels · comps floats, as imageBytes computed it
+                             // Every plane this image feeds, filled in one pass over it.
+                             float* planes[4] = {nullptr, nullptr, nullptr, nullptr};
+                             std::vector<size_t> fed;  // the exports read from this image
                              for (size_t i = 0; i < im.exports.size(); ++i) {
                                const auto& e = im.exports[i];
-                               if (e.image.index != h.index) continue;
+                               if (e.image.index != h.index || e.component >= comps) continue;
                                std::vector<float>& d = out.channels[i].data;
                                d.resize(pixels);
-                               if (!copyComponent(src, comps, e.component, pixels, d.data())) nonFinite.push_back(i);
+                               planes[e.component] = d.data();
+                               fed.push_back(i);
                              }
+                             float* rgb = nullptr;  // the first style picture of this image
+                             std::vector<size_t> pictures;
                              for (size_t i = 0; i < im.styleOutputs.size(); ++i) {
                                const auto& [style, sh] = im.styleOutputs[i];
-                               if (sh.index != h.index) continue;
-                               Image img = Image::filled(out.width, out.height, 3);
-                               for (size_t k = 0; k < pixels; ++k)
-                                 for (uint32_t c = 0; c < 3; ++c) img.pixels[k * 3 + c] = src[k * comps + c];
-                               out.styles[i] = {style, std::move(img)};
+                               if (sh.index != h.index || comps < 3) continue;
+                               out.styles[i] = {style, Image::filled(out.width, out.height, 3)};
+                               if (!rgb) rgb = out.styles[i].second.pixels.data();
+                               pictures.push_back(i);
                              }
+                             const bool finite = splitComponents(static_cast<const float*>(p), comps, pixels, planes, rgb);
+                             for (size_t i : pictures)  // styles sharing one image (not made by create())
+                               if (out.styles[i].second.pixels.data() != rgb)
+                                 std::copy(rgb, rgb + 3 * pixels, out.styles[i].second.pixels.data());
+                             for (size_t i : fed) {  // exports sharing one component, likewise
+                               float* d = out.channels[i].data.data();
+                               const float* from = planes[im.exports[i].component];
+                               if (d != from) std::copy(from, from + pixels, d);
+                             }
+                             if (!finite)  // name the channel that holds it
+                               for (size_t i : fed) {
+                                 const std::vector<float>& d = out.channels[i].data;
+                                 if (std::any_of(d.begin(), d.end(), [](float v) { return !std::isfinite(v); })) {
+                                   nonFinite.push_back(i);
+                                   break;
+                                 }
+                               }
                            });
   };
   for (const auto& e : im.exports) AR_TRY(readImage(e.image));

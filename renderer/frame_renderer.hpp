@@ -96,8 +96,14 @@ private:
   std::unique_ptr<CompiledGraph> graph_;
 };
 
-/// Copies component `component` of `pixels` interleaved `components`-float texels at `src`
-/// to `dst`; false when a copied value is NaN or infinite (render() refuses such a frame).
+/// Splits `pixels` interleaved `components`-float texels (1 to 4) at `src` into planes:
+/// `dst[c]` (when not null; `components` entries) receives component c, and `rgb` (when not
+/// null, components ≥ 3) components 0–2 interleaved. Each texel is read once. False when a
+/// value copied to a plane is NaN or infinite (render() refuses such a frame), or when
+/// `components` is not 1–4.
+bool splitComponents(const float* src, size_t components, size_t pixels, float* const* dst, float* rgb = nullptr);
+
+/// splitComponents() into the one plane `dst` for component `component`.
 bool copyComponent(const float* src, size_t components, size_t component, size_t pixels, float* dst);
 
 } // namespace ar
