@@ -71,3 +71,14 @@ if(AR_BUILD_TESTS)
     FAIL_REGULAR_EXPRESSION "error:|failed|σ = 2, pyramid"
     PASS_REGULAR_EXPRESSION "σ = 8, pyramid \\| cel \\| [^|]+\\| [^|]+\\| ([1-9][0-9.]*|0\\.[0-9]*[1-9][0-9]*) \\[[^|]+\\| [^|]+\\| [^|]+\\| [^|]+\\| [^|]+\\| [0-9.]+e-0[3-9] \\|")
 endif()
+
+# ar-bench --paired: both pairs of the issue's ratios (σ = 8 fast and LOD 4 fast over σ = 2)
+# measured in alternation, each row with its frames, descriptors and ratios (timings: only the
+# rows' presence and shape are checked).
+if(AR_BUILD_TESTS)
+  add_test(NAME ArBench.PairedRatiosFromAlternatingFrames
+           COMMAND ar-bench --paired --resolutions 96x64 --sigmas 2 --lod off --filters exact --no-peer --no-curvature
+                   --repeats 2 --warmup 0 --markdown /dev/stdout)
+  set_tests_properties(ArBench.PairedRatiosFromAlternatingFrames PROPERTIES TIMEOUT 300 FAIL_REGULAR_EXPRESSION "error:|failed"
+    PASS_REGULAR_EXPRESSION "\\| σ = 2 \\| σ = 8, pyramid \\| [^|]+\\| [^|]+\\| \\*\\*[0-9.]+ \\[[0-9.]+–[0-9.]+\\]\\*\\* \\| [^|]+\\| [^|]+\\| \\*\\*[0-9.]+ \\[[0-9.]+–[0-9.]+\\]\\*\\* \\|\n\\| scene-60k \\| 96×64 \\| cel \\| σ = 2 \\| LOD 4 \\(1–8, focus\\), pyramid \\| [^|]+\\| [^|]+\\| \\*\\*[0-9.]+ \\[")
+endif()

@@ -260,7 +260,8 @@ int main(int argc, char** argv) {
   app.add_option("--styles", styles, "Style list: cel, cartoon, minimal, exaggerated, descriptor")->delimiter(',');
   app.add_flag("--no-peer", noPeer, "Do not run the OpenCV peer");
   app.add_flag("--no-curvature", noCurvature, "Do not time the curvature precompute");
-  bool start = false, dump = false;
+  bool start = false, dump = false, paired = false;
+  app.add_flag("--paired", paired, "Measure the issue's ratios (sigma 8 pyramid / sigma 2, LOD 4 pyramid / sigma 2) from alternating frames of the two configurations, on the first mesh, style and each resolution (on by default with --quick and the full preset)");
   app.add_flag("--dump", dump, "Time the frame dumper's stages at 1920x1080, every style and channel (on by default with --quick and the full preset; --resolutions picks the size)");
   std::string startProbeSize;
   app.add_flag("--start", start, "Time a fresh process's start and first frame, cold and warm caches (on by default with --quick and the full preset)");
@@ -383,6 +384,34 @@ int main(int argc, char** argv) {
   std::cerr << "ar-bench: " << preset << " on " << report.machine.deviceName << " (" << report.machine.driverInfo
             << "), CPU " << report.machine.cpuModel << "\n";
 
+  // One frame configuration of the sweeps (and of --paired).
+  auto makeCase = [&](const std::string& meshName, const Resolution& res, Style style, int lod, float sigma,
+                      FilterMode filter, float alpha) {
+    FrameCase c;
+    c.mesh = meshName;
+    c.width = res.w;
+    c.height = res.h;
+    c.style = style;
+    c.params.alphaMode = AlphaMode::Fixed;
+    c.params.alpha = alpha;  // SPEC's `auto`, resolved once per mesh
+    if (lod == 0) {
+      c.params.sigma = sigma;
+    } else {
+      // Figure 5's use: fine scale at a focus point (the image centre), coarse at half the
+      // image height from it.
+      c.params.lod = LodMode::Focus;
+      c.params.scales = lod;
+      c.params.sigmaMin = 1.0f;
+      c.params.sigmaMax = 8.0f;
+      c.params.focusX = 0.5f * static_cast<float>(res.w);
+      c.params.focusY = 0.5f * static_cast<float>(res.h);
+      c.params.focusRadius = 0.5f * static_cast<float>(res.h);
+    }
+    c.params.filter = filter;
+    c.params.pyramidMinSigma = pyramidMinSigma;
+    return c;
+  };
+
   int failures = 0;
   for (const MeshSpec& spec : meshSpecs) {
     auto geometry = buildGeometry(spec);
@@ -426,28 +455,7 @@ int main(int argc, char** argv) {
           for (int lod : a.lods)
             for (size_t si = 0; si < (lod == 0 ? a.sigmas.size() : 1); ++si)
               for (FilterMode filter : a.filters) {
-                FrameCase c;
-                c.mesh = spec.name;
-                c.width = res.w;
-                c.height = res.h;
-                c.style = style;
-                c.params.alphaMode = AlphaMode::Fixed;
-                c.params.alpha = mesh.autoAlpha;  // SPEC's `auto`, resolved once per mesh
-                if (lod == 0) {
-                  c.params.sigma = a.sigmas[si];
-                } else {
-                  // Figure 5's use: fine scale at a focus point (the image centre), coarse
-                  // at half the image height from it.
-                  c.params.lod = LodMode::Focus;
-                  c.params.scales = lod;
-                  c.params.sigmaMin = 1.0f;
-                  c.params.sigmaMax = 8.0f;
-                  c.params.focusX = 0.5f * static_cast<float>(res.w);
-                  c.params.focusY = 0.5f * static_cast<float>(res.h);
-                  c.params.focusRadius = 0.5f * static_cast<float>(res.h);
-                }
-                c.params.filter = filter;
-                c.params.pyramidMinSigma = pyramidMinSigma;
+                FrameCase c = makeCase(spec.name, res, style, lod, lod == 0 ? a.sigmas[si] : 0.0f, filter, mesh.autoAlpha);
                 if (filter == FilterMode::Pyramid) {
                   // A row of the fast mode only where it changes a scale (else it is the exact row).
                   bool changes = false;
@@ -467,6 +475,24 @@ int main(int argc, char** argv) {
                 }
                 report.frames.push_back(std::move(*f));
               }
+    }
+    if ((paired || !custom) && spec.name == sweeps.front().meshes.front()) {
+      const Style style = sweeps.front().styles.front();
+      for (const Resolution& res : sweeps.front().res) {
+        const FrameCase base = makeCase(spec.name, res, style, 0, 2.0f, FilterMode::Exact, mesh.autoAlpha);
+        for (const FrameCase& other : {makeCase(spec.name, res, style, 0, 8.0f, FilterMode::Pyramid, mesh.autoAlpha),
+                                       makeCase(spec.name, res, style, 4, 0.0f, FilterMode::Pyramid, mesh.autoAlpha)}) {
+          std::cerr << "ar-bench: paired " << spec.name << " " << res.w << "x" << res.h << " " << other.scalesLabel()
+                    << " / " << base.scalesLabel() << "\n";
+          auto pr = benchPaired(**ctx, mesh, base, other, settings);
+          if (!pr) {
+            report.skipped.push_back({"paired " + other.scalesLabel() + " / " + base.scalesLabel(), pr.error().describe()});
+            ++failures;
+            continue;
+          }
+          report.paired.push_back(std::move(*pr));
+        }
+      }
     }
   }
   if (start || !custom) {

@@ -57,6 +57,11 @@ std::string spread(const Summary& s) {
   return fixed(s.median, d) + " [" + fixed(s.min, d) + "–" + fixed(s.max, d) + "]";
 }
 
+// "1.23 [1.10–1.41]": a ratio's median with min–max.
+std::string ratioSpread(const Summary& s) {
+  return fixed(s.median, 2) + " [" + fixed(s.min, 2) + "–" + fixed(s.max, 2) + "]";
+}
+
 std::string resolution(const FrameCase& c) { return std::to_string(c.width) + "×" + std::to_string(c.height); }
 
 } // namespace
@@ -107,6 +112,20 @@ std::string toJson(const BenchReport& r) {
         << ", \"ratio_peer_over_module\": " << num(f.peerRatio) << "}}";
     else
       o << "     \"peer\": null}";
+  }
+  o << "\n  ],\n";
+
+  o << "  \"paired\": [";
+  for (size_t i = 0; i < r.paired.size(); ++i) {
+    const PairedResult& p = r.paired[i];
+    o << (i ? "," : "") << "\n    {\"mesh\": " << str(p.base.mesh) << ", \"width\": " << p.base.width
+      << ", \"height\": " << p.base.height << ", \"base\": " << str(p.base.scalesLabel())
+      << ", \"other\": " << str(p.other.scalesLabel()) << ", \"style\": " << str(styleName(p.base.style))
+      << ",\n     \"base_frame_ms\": " << summaryJson(p.baseFrame) << ", \"other_frame_ms\": " << summaryJson(p.otherFrame)
+      << ",\n     \"base_descriptor_ms\": " << summaryJson(p.baseDescriptor)
+      << ", \"other_descriptor_ms\": " << summaryJson(p.otherDescriptor)
+      << ",\n     \"frame_ratio\": " << summaryJson(p.frameRatio) << ", \"descriptor_ratio\": " << summaryJson(p.descriptorRatio)
+      << "}";
   }
   o << "\n  ],\n";
 
@@ -221,6 +240,19 @@ std::string toMarkdown(const BenchReport& r) {
       }
       o << "\n";
     }
+  }
+
+  if (!r.paired.empty()) {
+    o << "\nPaired ratios (two configurations' frames rendered in alternation, so that both see the machine in the "
+         "same state; each ratio per pair of frames, then median [min–max]; frame and descriptor as in the first "
+         "table), ms:\n\n";
+    o << "| mesh | resolution | style | base | other | base frame | other frame | frame ratio | base descriptor | "
+         "other descriptor | descriptor ratio |\n|---|---|---|---|---|---:|---:|---:|---:|---:|---:|\n";
+    for (const PairedResult& p : r.paired)
+      o << "| " << p.base.mesh << " | " << resolution(p.base) << " | " << styleName(p.base.style) << " | "
+        << p.base.scalesLabel() << " | " << p.other.scalesLabel() << " | " << spread(p.baseFrame) << " | "
+        << spread(p.otherFrame) << " | **" << ratioSpread(p.frameRatio) << "** | " << spread(p.baseDescriptor) << " | "
+        << spread(p.otherDescriptor) << " | **" << ratioSpread(p.descriptorRatio) << "** |\n";
   }
 
   if (!r.curvature.empty()) {

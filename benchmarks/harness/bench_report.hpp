@@ -43,6 +43,7 @@ struct BenchReport {
   RunSettings settings;
   MachineInfo machine;
   std::vector<FrameResult> frames;
+  std::vector<PairedResult> paired;  ///< empty unless measured (--paired)
   std::vector<CurvatureResult> curvature;
   std::vector<SkippedRow> skipped;
   std::vector<StartResult> start;  ///< empty unless measured

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <thread>
 
 #include <opencv2/core.hpp>
@@ -191,8 +192,11 @@ std::string FrameCase::scalesLabel() const {
   return label;
 }
 
-Result<FrameResult> benchFrame(const VulkanContext& ctx, const Mesh& mesh, const FrameCase& c,
-                               const RunSettings& settings) {
+namespace {
+
+// The renderer of a benchmark frame: the channels the peer reads, the mesh framed by the
+// default orbit camera.
+Result<std::unique_ptr<FrameRenderer>> makeRenderer(const VulkanContext& ctx, const Mesh& mesh, const FrameCase& c) {
   FrameConfig config;
   config.width = c.width;
   config.height = c.height;
@@ -207,8 +211,57 @@ Result<FrameResult> benchFrame(const VulkanContext& ctx, const Mesh& mesh, const
   auto camera = orbitCamera(center, radius, static_cast<float>(c.width) / static_cast<float>(c.height), OrbitParams{});
   if (!camera) return camera.error();
   (*renderer)->setCamera(*camera);
+  return renderer;
+}
 
+// One timed frame: the rendered frame, its passes' times and their sum.
+struct TimedFrame {
+  RenderedFrame frame;
+  std::vector<PassTiming> passes;
+  double wallMs = 0.0, frameMs = 0.0;
+};
+
+Result<TimedFrame> timeFrame(const VulkanContext& ctx, FrameRenderer& renderer) {
   const bool hostProfile = ctx.properties().deviceType == VK_PHYSICAL_DEVICE_TYPE_CPU;
+  TimedFrame t;
+  const auto t0 = Clock::now();
+  auto f = renderer.render();
+  t.wallMs = msSince(t0);
+  if (!f) return f.error();
+  t.frame = std::move(*f);
+  // lavapipe's timestamps attribute compute work to later passes, so on a CPU device each
+  // pass is timed on the host, submitted on its own (docs/PERFORMANCE.md).
+  t.passes = t.frame.timings;
+  if (hostProfile) {
+    auto prof = renderer.profilePasses();
+    if (!prof) return prof.error();
+    t.passes = std::move(*prof);
+  }
+  // On lavapipe the timestamps also undercount the frame (about half of one submission's
+  // host time), so there the frame figure is the sum of the host-timed passes.
+  t.frameMs = t.frame.gpuMilliseconds;
+  if (hostProfile) {
+    t.frameMs = 0.0;
+    for (const PassTiming& p : t.passes) t.frameMs += p.milliseconds;
+  }
+  return t;
+}
+
+double descriptorMs(const std::vector<PassTiming>& passes) {
+  double ms = 0.0;
+  for (const PassTiming& p : passes) {
+    const Stage s = classifyPass(p.name);
+    if (s == Stage::Descriptor || s == Stage::Lod) ms += p.milliseconds;
+  }
+  return ms;
+}
+
+} // namespace
+
+Result<FrameResult> benchFrame(const VulkanContext& ctx, const Mesh& mesh, const FrameCase& c,
+                               const RunSettings& settings) {
+  auto renderer = makeRenderer(ctx, mesh, c);
+  if (!renderer) return renderer.error();
   for (int i = 0; i < settings.warmup; ++i) {
     auto f = (*renderer)->render();
     if (!f) return f.error();
@@ -222,36 +275,19 @@ Result<FrameResult> benchFrame(const VulkanContext& ctx, const Mesh& mesh, const
   std::map<std::string, std::vector<double>> perPass;
   RenderedFrame last;
   for (int i = 0; i < settings.repeats; ++i) {
-    const auto t0 = Clock::now();
-    auto f = (*renderer)->render();
-    const double w = msSince(t0);
-    if (!f) return f.error();
-    wall.push_back(w);
+    auto t = timeFrame(ctx, **renderer);
+    if (!t) return t.error();
+    wall.push_back(t->wallMs);
+    gpu.push_back(t->frameMs);
     std::array<double, kStageCount> sum{};
-    // lavapipe's timestamps attribute compute work to later passes, so on a CPU device each
-    // pass is timed on the host, submitted on its own (docs/PERFORMANCE.md).
-    std::vector<PassTiming> passTimes = f->timings;
-    if (hostProfile) {
-      auto prof = (*renderer)->profilePasses();
-      if (!prof) return prof.error();
-      passTimes = std::move(*prof);
-    }
-    // On lavapipe the timestamps also undercount the frame (about half of one submission's
-    // host time), so there the frame figure is the sum of the host-timed passes.
-    double frameMs = f->gpuMilliseconds;
-    if (hostProfile) {
-      frameMs = 0.0;
-      for (const PassTiming& p : passTimes) frameMs += p.milliseconds;
-    }
-    gpu.push_back(frameMs);
-    for (const PassTiming& p : passTimes) {
+    for (const PassTiming& p : t->passes) {
       sum[static_cast<size_t>(classifyPass(p.name))] += p.milliseconds;
       if (!perPass.count(p.name)) order.push_back(p.name);
       perPass[p.name].push_back(p.milliseconds);
     }
     for (int s = 0; s < kStageCount; ++s) stages[static_cast<size_t>(s)].push_back(sum[static_cast<size_t>(s)]);
     descriptor.push_back(sum[static_cast<size_t>(Stage::Descriptor)] + sum[static_cast<size_t>(Stage::Lod)]);
-    if (i + 1 == settings.repeats) last = std::move(*f);
+    if (i + 1 == settings.repeats) last = std::move(t->frame);
   }
   out.gpu = summarize(gpu);
   out.wall = summarize(wall);
@@ -283,6 +319,47 @@ Result<FrameResult> benchFrame(const VulkanContext& ctx, const Mesh& mesh, const
   out.maxAbsDiffS = std::max(cv::norm(po.Sx, moduleSx, cv::NORM_INF), cv::norm(po.Sy, moduleSy, cv::NORM_INF));
   out.peerRatio = out.moduleDescriptor.median > 0.0 ? out.peer.median / out.moduleDescriptor.median : 0.0;
   return out;
+}
+
+Result<PairedResult> benchPaired(const VulkanContext& ctx, const Mesh& mesh, const FrameCase& base, const FrameCase& other,
+                                 const RunSettings& settings) {
+  auto a = makeRenderer(ctx, mesh, base);
+  if (!a) return a.error();
+  auto b = makeRenderer(ctx, mesh, other);
+  if (!b) return b.error();
+  for (int i = 0; i < settings.warmup; ++i) {
+    if (auto f = (*a)->render(); !f) return f.error();
+    if (auto f = (*b)->render(); !f) return f.error();
+  }
+  std::vector<double> af, bf, ad, bd, fr, dr;
+  for (int i = 0; i < settings.repeats; ++i) {
+    Result<TimedFrame> ta = makeError(ErrorCode::Internal, "unset"), tb = makeError(ErrorCode::Internal, "unset");
+    if (i % 2 == 0) {
+      ta = timeFrame(ctx, **a);
+      tb = timeFrame(ctx, **b);
+    } else {
+      tb = timeFrame(ctx, **b);
+      ta = timeFrame(ctx, **a);
+    }
+    if (!ta) return ta.error();
+    if (!tb) return tb.error();
+    af.push_back(ta->frameMs);
+    bf.push_back(tb->frameMs);
+    ad.push_back(descriptorMs(ta->passes));
+    bd.push_back(descriptorMs(tb->passes));
+    fr.push_back(af.back() > 0.0 ? bf.back() / af.back() : 0.0);
+    dr.push_back(ad.back() > 0.0 ? bd.back() / ad.back() : 0.0);
+  }
+  PairedResult r;
+  r.base = base;
+  r.other = other;
+  r.baseFrame = summarize(af);
+  r.otherFrame = summarize(bf);
+  r.baseDescriptor = summarize(ad);
+  r.otherDescriptor = summarize(bd);
+  r.frameRatio = summarize(fr);
+  r.descriptorRatio = summarize(dr);
+  return r;
 }
 
 } // namespace ar::bench

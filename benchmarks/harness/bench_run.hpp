@@ -115,4 +115,21 @@ struct FrameResult {
 Result<FrameResult> benchFrame(const VulkanContext& ctx, const Mesh& mesh, const FrameCase& c,
                                const RunSettings& settings);
 
+/// Two frame configurations measured in alternation (ar-bench --paired): the ratios
+/// (σ = 8 fast ÷ σ = 2, LOD ÷ σ = 2) from frames rendered seconds apart, not minutes, so
+/// that the machine's drift (up to 2× within minutes on a shared 2-core host) cancels. Frame
+/// i renders base then other when i is even, other then base when odd; each ratio is the
+/// other frame over the base frame of the same i.
+struct PairedResult {
+  FrameCase base, other;
+  Summary baseFrame, otherFrame;            ///< frame GPU, ms (as FrameResult::gpu)
+  Summary baseDescriptor, otherDescriptor;  ///< stages Descriptor + Lod, ms
+  Summary frameRatio, descriptorRatio;      ///< per pair: other ÷ base
+};
+
+/// Builds both renderers on `mesh`, renders settings.warmup untimed frames of each, then
+/// settings.repeats alternating pairs (no peer).
+Result<PairedResult> benchPaired(const VulkanContext& ctx, const Mesh& mesh, const FrameCase& base, const FrameCase& other,
+                                 const RunSettings& settings);
+
 } // namespace ar::bench
