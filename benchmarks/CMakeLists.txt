@@ -57,7 +57,7 @@ if(AR_BUILD_TESTS AND AR_BUILD_TOOLS)
            COMMAND ar-bench --dump --resolutions 64x48 --sigmas 2 --lod off --no-peer --no-curvature --repeats 1
                    --warmup 0 --markdown /dev/stdout)
   set_tests_properties(ArBench.FrameDumperStages PROPERTIES TIMEOUT 300 FAIL_REGULAR_EXPRESSION "error:|failed"
-    PASS_REGULAR_EXPRESSION "\\| 64×48 \\| 3 \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9.]+ \\|")
+    PASS_REGULAR_EXPRESSION "\\| 64×48 \\| 6 \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9.]+ \\| [1-9][0-9]* \\| [0-9]+ \\| [0-9.]+ \\|")
 endif()
 
 # ar-bench --filters: the fast mode's rows are labelled, skipped where it changes no scale

@@ -225,6 +225,12 @@ Result<DumpResult> measureDump(const std::string& self, const Resolution& res, u
                   "ms, EXR %lf ms",
                   &d.renderMs, &d.readbackMs, &d.waitMs, &d.pngMs, &d.exrMs) != 5)
     return makeError(ErrorCode::Internal, "cannot read ar-dump's summary: " + text);
+  if (const size_t c = text.find("ar-dump: steady state, frames 2-"); c != std::string::npos) {
+    unsigned last = 0;
+    if (std::sscanf(text.c_str() + c, "ar-dump: steady state, frames 2-%u: %lf ms per frame (graph timestamps %lf ms)", &last,
+                    &d.steadyWallMs, &d.steadyGpuMs) != 3)
+      return makeError(ErrorCode::Internal, "cannot read ar-dump's steady-state line: " + text);
+  }
   return d;
 }
 
@@ -507,7 +513,7 @@ int main(int argc, char** argv) {
   if (dump || !custom) {
     const Resolution size = !custom || resolutions.empty() ? Resolution{1920, 1080} : *parseResolution(resolutions.front());
     std::cerr << "ar-bench: frame dumper at " << size.w << "x" << size.h << "\n";
-    auto d = measureDump(argv[0], size, 3);
+    auto d = measureDump(argv[0], size, 6);
     if (d) report.dump.push_back(*d);
     else {
       report.skipped.push_back({"frame dumper", d.error().describe()});

@@ -304,7 +304,7 @@ bool copyComponent(const float* src, size_t components, size_t component, size_t
   return splitComponents(src, components, pixels, planes);
 }
 
-Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBuffer)>& before) {
+Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBuffer)>& before, RenderedFrame recycled) {
   const VulkanContext& ctx = *impl_->ctx;
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
@@ -314,6 +314,8 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
   }));
   const auto t1 = Clock::now();
   RenderedFrame out;
+  out.channels = std::move(recycled.channels);  // buffers only: every sample is written below
+  out.styles = std::move(recycled.styles);
   out.submitMilliseconds = std::chrono::duration<double, std::milli>(t1 - t0).count();
   out.width = config_.width;
   out.height = config_.height;
@@ -355,7 +357,11 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
                              for (size_t i = 0; i < im.styleOutputs.size(); ++i) {
                                const auto& [style, sh] = im.styleOutputs[i];
                                if (sh.index != h.index || comps < 3) continue;
-                               out.styles[i] = {style, Image::filled(out.width, out.height, 3)};
+                               Image& pic = out.styles[i].second;
+                               if (pic.width != out.width || pic.height != out.height || pic.channels != 3 ||
+                                   pic.pixels.size() != 3 * pixels)
+                                 pic = Image::filled(out.width, out.height, 3);
+                               out.styles[i].first = style;
                                if (!rgb) rgb = out.styles[i].second.pixels.data();
                                pictures.push_back(i);
                              }

@@ -77,8 +77,11 @@ public:
   /// Records the graph into a command buffer the caller owns (engine use).
   void record(VkCommandBuffer cmd);
   /// Standalone: records (after `before`, when given: e.g. the frame's skinning and curvature
-  /// passes), submits, waits and reads the requested channels back.
-  Result<RenderedFrame> render(const std::function<void(VkCommandBuffer)>& before = {});
+  /// passes), submits, waits and reads the requested channels back. A `recycled` frame (an
+  /// earlier result of this renderer the caller is done with) lends its buffers: same-sized
+  /// channel and picture buffers are overwritten instead of allocated and zeroed again (at
+  /// 1080p with every channel, 375 MB a frame).
+  Result<RenderedFrame> render(const std::function<void(VkCommandBuffer)>& before = {}, RenderedFrame recycled = {});
 
   /// Standalone profiling: submits each pass of the graph on its own and times it on the
   /// host (wall clock, less the time of an empty submission). For devices whose timestamps cannot split the

@@ -767,6 +767,10 @@ int main(int argc, char** argv) {
     double submit = 0, readback = 0, png = 0, exr = 0, wait = 0;
   } stages;  // summed over the rendered frames, ms
   uint32_t rendered = 0, skipped = 0;
+  // When each frame's files were complete (s since tStart) and each frame's graph time, for the
+  // steady-state rate: the first frame also pays lavapipe's shader compilation and has no
+  // frame to overlap with.
+  std::vector<double> doneAt, frameGpuMs;
   const uint32_t todo = lastFrame - firstFrame + 1;
   // Frame N's files are written on a second thread while frame N+1 renders (the device, or
   // lavapipe's threads, and the encoders overlap). At most one frame is in flight: its result
@@ -779,7 +783,8 @@ int main(int argc, char** argv) {
     double time = 0.0;
     bool animated = false;
   };
-  auto writeFrame = [&](WriteJob job) -> Result<void> {
+  // Gives the frame back when its files are written: the next render() reuses its buffers.
+  auto writeFrame = [&](WriteJob job) -> Result<RenderedFrame> {
     const auto tWrite = std::chrono::steady_clock::now();
     // A frame's files appear together: each is written (atomically) under a `.part` name,
     // then all are renamed to their final names, the EXR last. A frame is complete when its
@@ -824,18 +829,21 @@ int main(int argc, char** argv) {
       if (!v) return v.error();
       written.insert(written.end(), v->begin(), v->end());
     }
-    return {};
+    return std::move(job.rf);
   };
-  std::future<Result<void>> pending;
+  std::future<Result<RenderedFrame>> pending;
   uint32_t pendingFrame = 0;
+  RenderedFrame spare;  // a written frame whose buffers the next render() reuses
   auto collect = [&]() -> Result<void> {
     if (!pending.valid()) return {};
     const auto t = std::chrono::steady_clock::now();
-    Result<void> r = pending.get();
+    Result<RenderedFrame> r = pending.get();
     stages.wait += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
-    if (!r) return r;
+    if (!r) return r.error();
+    spare = std::move(*r);
     ++rendered;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - tStart).count();
+    doneAt.push_back(elapsed);
     progress(tty, rendered + skipped, todo, elapsed, frameName(pendingFrame, ""));
     return {};
   };
@@ -878,10 +886,12 @@ int main(int argc, char** argv) {
         if (auto r = (*renderer)->updateMesh(*fm); !r) return fail(r.error());
       }
     }
-    auto rf = (*renderer)->render(before);
+    auto rf = (*renderer)->render(before, std::move(spare));
+    spare = RenderedFrame{};
     if (!recordError.message.empty()) return fail(recordError);
     if (!rf) return fail(rf.error());
     gpuMs += rf->gpuMilliseconds;
+    frameGpuMs.push_back(rf->gpuMilliseconds);
     stages.submit += rf->submitMilliseconds;
     stages.readback += rf->readbackMilliseconds;
     if (wantCoherence) {
@@ -936,6 +946,12 @@ int main(int argc, char** argv) {
   if (rendered) {
     const double n = rendered, wall = 1000.0 * total / n;
     std::printf("ar-dump: %.1f ms per frame (graph timestamps %.1f ms), setup %.2f s\n", wall, gpuMs / n, prep);
+    if (rendered >= 2 && doneAt.size() == rendered && frameGpuMs.size() == rendered) {
+      // From the first frame's files to the last's: what each further frame costs a long run.
+      const double m = rendered - 1;
+      std::printf("ar-dump: steady state, frames 2-%u: %.1f ms per frame (graph timestamps %.1f ms)\n", rendered,
+                  1000.0 * (doneAt.back() - doneAt.front()) / m, (gpuMs - frameGpuMs.front()) / m);
+    }
     // Where a frame's time goes (host clock). Main thread: the graph's submission until it
     // completes, the read-back of the requested channels, and the wait for the writer thread
     // (the previous frame's files). Writer thread, beside the next frame's render: PNG and EXR.

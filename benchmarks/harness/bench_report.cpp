@@ -159,7 +159,8 @@ std::string toJson(const BenchReport& r) {
     o << (i ? "," : "") << "\n    {\"width\": " << d.width << ", \"height\": " << d.height << ", \"frames\": " << d.frames
       << ", \"wall_ms\": " << d.wallMs << ", \"graph_gpu_ms\": " << d.graphGpuMs << ", \"render_ms\": " << d.renderMs
       << ", \"readback_ms\": " << d.readbackMs << ", \"wait_ms\": " << d.waitMs << ", \"png_ms\": " << d.pngMs
-      << ", \"exr_ms\": " << d.exrMs << "}";
+      << ", \"exr_ms\": " << d.exrMs << ", \"steady_wall_ms\": " << d.steadyWallMs
+      << ", \"steady_graph_gpu_ms\": " << d.steadyGpuMs << "}";
   }
   o << "\n  ],\n";
 
@@ -281,14 +282,19 @@ std::string toMarkdown(const BenchReport& r) {
   }
   if (!r.dump.empty()) {
     o << "\nFrame dumper (ar-dump on the default scene, every style and channel; main thread: render, readback, "
-         "waiting for the writer; writer thread, beside the next frame: PNG, EXR), ms per frame:\n\n";
-    o << "| resolution | frames | wall | graph GPU | render | readback | waiting for the writer | PNG | EXR | wall ÷ GPU |\n"
-         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+         "waiting for the writer; writer thread, beside the next frame: PNG, EXR; all frames averaged, the first "
+         "with lavapipe's shader compilation; steady = frames 2..N, from the first frame's files to the last's), "
+         "ms per frame:\n\n";
+    o << "| resolution | frames | wall | graph GPU | render | readback | waiting for the writer | PNG | EXR | wall ÷ GPU "
+         "| steady wall | steady GPU | steady wall ÷ GPU |\n"
+         "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const DumpResult& d : r.dump)
       o << "| " << d.width << "×" << d.height << " | " << d.frames << " | " << fixed(d.wallMs, 0) << " | "
         << fixed(d.graphGpuMs, 0) << " | " << fixed(d.renderMs, 0) << " | " << fixed(d.readbackMs, 0) << " | "
         << fixed(d.waitMs, 0) << " | " << fixed(d.pngMs, 0) << " | " << fixed(d.exrMs, 0) << " | "
-        << fixed(d.graphGpuMs > 0 ? d.wallMs / d.graphGpuMs : 0.0, 2) << " |\n";
+        << fixed(d.graphGpuMs > 0 ? d.wallMs / d.graphGpuMs : 0.0, 2) << " | " << fixed(d.steadyWallMs, 0) << " | "
+        << fixed(d.steadyGpuMs, 0) << " | " << fixed(d.steadyGpuMs > 0 ? d.steadyWallMs / d.steadyGpuMs : 0.0, 2)
+        << " |\n";
   }
   if (!r.skipped.empty()) {
     o << "\nSkipped:\n\n";

@@ -33,6 +33,9 @@ struct StartResult {
 struct DumpResult {
   uint32_t width = 0, height = 0, frames = 0;
   double wallMs = 0, graphGpuMs = 0, renderMs = 0, readbackMs = 0, waitMs = 0, pngMs = 0, exrMs = 0;
+  /// Frames 2..N: from the first frame's files to the last's, and their graph timestamps
+  /// (what each frame of a long run costs; 0 with fewer than 2 frames).
+  double steadyWallMs = 0, steadyGpuMs = 0;
 };
 
 /// A whole run: how it was invoked, where, and what it measured.
