@@ -138,16 +138,21 @@ Result<CurvatureResult> benchCurvature(const std::string& name, const Mesh& geom
   r.mesh = name;
   r.vertices = geometry.vertexCount();
   r.triangles = geometry.triangleCount();
-  for (unsigned threads : {1u, 2u}) {
-    std::vector<double> ms;
-    for (int i = 0; i < std::max(1, repeats); ++i) {
+  // The thread counts alternate (1, 2, 2, 1, 1, 2, ...), so that the machine's drift between
+  // minutes falls on both alike.
+  const unsigned counts[2] = {1u, 2u};
+  std::vector<double> ms[2];
+  for (int i = 0; i < std::max(1, repeats); ++i)
+    for (int k = 0; k < 2; ++k) {
+      const int which = i % 2 == 0 ? k : 1 - k;
       Mesh m = geometry;  // the copy is not timed
       const auto t0 = Clock::now();
-      AR_TRY(computeCurvatures(m, CurvatureOptions{threads, {}}));
-      ms.push_back(msSince(t0));
+      AR_TRY(computeCurvatures(m, CurvatureOptions{counts[which], {}}));
+      ms[which].push_back(msSince(t0));
     }
-    r.threads.push_back(threads);
-    r.ms.push_back(summarize(ms));
+  for (int k = 0; k < 2; ++k) {
+    r.threads.push_back(counts[k]);
+    r.ms.push_back(summarize(ms[k]));
   }
   return r;
 }

@@ -55,7 +55,7 @@ Result<MeshSpec> parseMeshSpec(const std::string& token, const std::string& data
 /// file is missing).
 Result<Mesh> buildGeometry(const MeshSpec& spec);
 
-/// Curvature precompute time of one mesh, at 1 and 2 threads.
+/// Curvature precompute time of one mesh at 1 and 2 threads, the two alternating repeat by repeat.
 struct CurvatureResult {
   std::string mesh;
   size_t vertices = 0, triangles = 0;
