@@ -81,6 +81,35 @@ TEST(FrameReadback, CopyComponentReportsNonFiniteValues) {
   EXPECT_TRUE(copyComponent(huge.data(), 1, 0, pixels, dst.data())) << "large finite values are fine";
 }
 
+// The one-pass split behind render(): every requested plane and the RGB picture hold their
+// components (texel counts that are not a multiple of the chunk included), null planes are
+// skipped, and only values copied to a plane are checked.
+TEST(FrameReadback, SplitComponentsFillsEveryPlaneInOnePass) {
+  for (size_t comps : {size_t(1), size_t(2), size_t(4)})
+    for (size_t pixels : {size_t(1), size_t(1023), size_t(1025), size_t(5000)}) {
+      std::vector<float> src(pixels * comps);
+      for (size_t i = 0; i < src.size(); ++i) src[i] = float(i % 977) * 0.5f - 100.0f;
+      std::vector<std::vector<float>> planes(comps, std::vector<float>(pixels, -1.0f));
+      std::vector<float*> dst(comps);
+      for (size_t c = 0; c < comps; ++c) dst[c] = c == 1 ? nullptr : planes[c].data();  // plane 1 not wanted
+      std::vector<float> rgb(comps >= 3 ? 3 * pixels : 0, -1.0f);
+      ASSERT_TRUE(splitComponents(src.data(), comps, pixels, dst.data(), rgb.empty() ? nullptr : rgb.data()));
+      for (size_t c = 0; c < comps; ++c)
+        for (size_t k = 0; k < pixels; ++k)
+          ASSERT_EQ(planes[c][k], c == 1 ? -1.0f : src[k * comps + c]) << comps << " components, " << pixels << " px";
+      for (size_t k = 0; k < rgb.size() / 3; ++k)
+        for (size_t c = 0; c < 3; ++c) ASSERT_EQ(rgb[3 * k + c], src[k * comps + c]);
+    }
+  const size_t pixels = 3000, comps = 4;
+  std::vector<float> src(pixels * comps, 1.0f), a(pixels), rgb(3 * pixels);
+  src[1777 * comps + 2] = std::numeric_limits<float>::quiet_NaN();
+  float* only0[4] = {a.data(), nullptr, nullptr, nullptr};
+  float* with2[4] = {nullptr, nullptr, a.data(), nullptr};
+  EXPECT_TRUE(splitComponents(src.data(), comps, pixels, only0, rgb.data())) << "the picture is not checked";
+  EXPECT_FALSE(splitComponents(src.data(), comps, pixels, with2)) << "a NaN in a requested plane";
+  EXPECT_FALSE(splitComponents(src.data(), 5, pixels, with2)) << "5 components";
+}
+
 INSTANTIATE_TEST_SUITE_P(SharedData, RealMeshFrame,
                          ::testing::Values("meshes/stanford-bunny.obj", "meshes/cow.obj", "meshes/fandisk.obj",
                                            "meshes/spot.obj", "meshes/teapot.obj", "gltf/suzanne.gltf",
