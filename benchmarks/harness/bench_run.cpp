@@ -291,7 +291,7 @@ Result<FrameResult> benchFrame(const VulkanContext& ctx, const Mesh& mesh, const
       perPass[p.name].push_back(p.milliseconds);
     }
     for (int s = 0; s < kStageCount; ++s) stages[static_cast<size_t>(s)].push_back(sum[static_cast<size_t>(s)]);
-    descriptor.push_back(sum[static_cast<size_t>(Stage::Descriptor)] + sum[static_cast<size_t>(Stage::Lod)]);
+    descriptor.push_back(descriptorMs(t->passes));
     if (i + 1 == settings.repeats) last = std::move(t->frame);
   }
   out.gpu = summarize(gpu);

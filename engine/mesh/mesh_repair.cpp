@@ -18,12 +18,10 @@ bool finite(const glm::vec3& p) {
   return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
 }
 
-struct TriKey {
+struct TriKey {  // a face's welded corners, sorted
   uint32_t v[3];
-  bool operator==(const TriKey& o) const {
-    return v[0] == o.v[0] && v[1] == o.v[1] && v[2] == o.v[2];
-  }
 };
+
 std::string plural(uint32_t n, const char* one, const char* many) {
   return std::to_string(n) + " " + (n == 1 ? one : many);
 }

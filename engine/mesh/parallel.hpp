@@ -101,7 +101,7 @@ void parallelFor(size_t n, unsigned threads, Body&& body) {
 template <typename Keep, typename Emit>
 size_t parallelCompact(size_t n, unsigned threads, Keep&& keep, Emit&& emit) {
   threads = std::max(1u, threads);
-  std::vector<uint8_t> kept(n);
+  ScratchVector<uint8_t> kept(n);  // every entry set by the first pass
   std::vector<size_t> start(threads + 1, 0);
   parallelRanges(n, threads, [&](unsigned t, size_t b, size_t e) {
     size_t c = 0;
@@ -143,13 +143,10 @@ inline double parallelSelectNonNegative(std::span<const double> values, size_t k
     if (below + c > k) break;
     below += c;
   }
-  std::vector<std::vector<double>> parts(threads);
-  parallelRanges(n, threads, [&](unsigned t, size_t b, size_t e) {
-    for (size_t i = b; i < e; ++i)
-      if (std::min<uint32_t>(bucketOf(values[i]), kBuckets - 1) == bucket) parts[t].push_back(values[i]);
-  });
-  std::vector<double> in;
-  for (const auto& p : parts) in.insert(in.end(), p.begin(), p.end());
+  ScratchVector<double> in(n);
+  in.resize(parallelCompact(
+      n, threads, [&](size_t i) { return std::min<uint32_t>(bucketOf(values[i]), kBuckets - 1) == bucket; },
+      [&](size_t i, size_t slot) { in[slot] = values[i]; }));
   std::nth_element(in.begin(), in.begin() + static_cast<std::ptrdiff_t>(k - below), in.end());
   return in[k - below];
 }
@@ -189,7 +186,7 @@ void parallelSort(It first, It last, unsigned threads, Comp comp, bool stable = 
     else std::sort(at(first, b), at(first, e), comp);
   });
   if (threads == 1) return;
-  std::vector<T> buffer(n);
+  ScratchVector<T> buffer(n);  // every element written by the first round of merges
   bool inBuffer = false;  // where the current round's sorted runs are
   for (size_t width = 1; width < threads; width *= 2) {
     // Every merge of this round (runs [lo, mid) and [mid, hi) of chunks) cut into output
