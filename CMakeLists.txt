@@ -45,6 +45,9 @@ find_package(glm REQUIRED CONFIG)
 find_package(TinyGLTF REQUIRED CONFIG)
 find_package(OpenMesh REQUIRED CONFIG)
 find_package(OpenEXR REQUIRED CONFIG)
+# libdeflate (Debian's libdeflate-dev ships no CMake package): the EXR ZIP chunks' compressor.
+find_path(AR_LIBDEFLATE_INCLUDE_DIR libdeflate.h REQUIRED)
+find_library(AR_LIBDEFLATE_LIBRARY deflate REQUIRED)
 find_package(PNG REQUIRED)
 find_package(Threads REQUIRED)
 if(AR_BUILD_TOOLS OR AR_BUILD_BENCHMARKS)
@@ -104,9 +107,11 @@ target_include_directories(ar_objects PRIVATE ${AR_SOURCE_DIR} ${AR_SOURCE_DIR}/
 target_include_directories(ar_objects SYSTEM PRIVATE ${VOLK_INCLUDE_DIR})
 target_compile_options(ar_objects PRIVATE $<$<COMPILE_LANGUAGE:CXX>:${AR_WARNINGS}> ${AR_VOLK_RENAME_FLAGS})
 target_link_libraries(ar_objects PRIVATE Vulkan::Headers glm::glm TinyGLTF::TinyGLTF OpenMeshCore OpenMeshTools
-                      OpenEXR::OpenEXR PNG::PNG Threads::Threads)
+                      OpenEXR::OpenEXR OpenEXR::OpenEXRCore ${AR_LIBDEFLATE_LIBRARY} PNG::PNG Threads::Threads)
+target_include_directories(ar_objects SYSTEM PRIVATE ${AR_LIBDEFLATE_INCLUDE_DIR})
 
-set(AR_PRIVATE_LIBS TinyGLTF::TinyGLTF OpenMeshCore OpenMeshTools OpenEXR::OpenEXR PNG::PNG Threads::Threads ${CMAKE_DL_LIBS})
+set(AR_PRIVATE_LIBS TinyGLTF::TinyGLTF OpenMeshCore OpenMeshTools OpenEXR::OpenEXR OpenEXR::OpenEXRCore
+    $<BUILD_INTERFACE:${AR_LIBDEFLATE_LIBRARY}> $<INSTALL_INTERFACE:deflate> PNG::PNG Threads::Threads ${CMAKE_DL_LIBS})
 
 add_library(apparent_relief STATIC $<TARGET_OBJECTS:ar_objects>)
 add_library(ApparentRelief::apparent_relief_static ALIAS apparent_relief)

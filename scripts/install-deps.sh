@@ -8,7 +8,7 @@ PACKAGES=(
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers vulkan-tools
   libvulkan-volk-dev glslang-tools spirv-tools
   libglm-dev libtinygltf-dev nlohmann-json3-dev libopenmesh-dev libopenexr-dev
-  libpng-dev libstb-dev libcli11-dev
+  libpng-dev libdeflate-dev libstb-dev libcli11-dev
   libgtest-dev libbenchmark-dev
   libglfw3-dev libimgui-dev xvfb xauth
 )

@@ -11,6 +11,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -286,6 +287,106 @@ TEST_F(ImageIo, ExrFrameRoundTripKeepsChannelsAndAttributes) {
   EXPECT_EQ(std::get<std::string>(attr("ar.arm")), "convex");
   EXPECT_EQ(std::get<glm::vec3>(attr("ar.light")), glm::vec3(-0.4f, 0.6f, 1.0f));
   EXPECT_EQ(std::get<glm::mat4>(attr("ar.view")), view);
+}
+
+namespace {
+
+std::vector<char> fileBytes(const std::string& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+bool sameBits(const std::vector<float>& a, const std::vector<float>& b) {
+  return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
+}
+
+} // namespace
+
+// ZIP and ZIPS chunks are encoded by the module (libdeflate) inside OpenEXR's container; the
+// file must decode, through OpenEXR's own reader, to the same bits for any writer thread count,
+// with channels given out of name order, a height that is no multiple of ZIP's 16 lines, a
+// channel name too long for OpenEXR 1.x files, and bit patterns of every kind (NaN, ±inf,
+// subnormals, −0) in one channel. The chunks are encoded independently, so the file itself must
+// not depend on the thread count.
+TEST_F(ImageIo, ExrZipFramesDecodeExactlyForAnyThreadCount) {
+  ExrFrame f;
+  f.width = 37;
+  f.height = 45;
+  const size_t n = size_t(f.width) * f.height;
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<uint32_t> bits;
+  std::normal_distribution<float> noise(0.0f, 1.0f);
+  ExrChannel smooth{"b.ramp", std::vector<float>(n)}, raw{"A.bits", std::vector<float>(n)},
+      zeros{"a.a_channel_name_longer_than_thirty_one_bytes", std::vector<float>(n, 0.0f)},
+      noisy{"S.Y", std::vector<float>(n)};
+  for (size_t i = 0; i < n; ++i) {
+    smooth.data[i] = float(i % f.width) * 0.25f + float(i / f.width);
+    uint32_t u = bits(rng);
+    std::memcpy(&raw.data[i], &u, 4);
+    noisy.data[i] = noise(rng);
+  }
+  const uint32_t specials[] = {0x7fc00000u, 0x7f800001u, 0xff800000u, 0x7f800000u, 0x00000001u, 0x80000000u};
+  for (size_t k = 0; k < std::size(specials); ++k) std::memcpy(&raw.data[k * 97 % n], &specials[k], 4);
+  f.channels = {smooth, raw, zeros, noisy};
+  f.attributes = {{"ar.sigma", 2.0f}};
+  for (ExrCompression c : {ExrCompression::Zip, ExrCompression::Zips}) {
+    f.compression = c;
+    std::vector<char> first;
+    for (int threads : {0, 1, 2, 3}) {
+      setExrWriterThreads(threads);
+      const std::string p = path(std::string(exrCompressionName(c)) + std::to_string(threads) + ".exr");
+      auto written = writeExrFrame(p, f);
+      ASSERT_TRUE(written) << exrCompressionName(c) << " threads " << threads << ": " << written.error().describe();
+      auto back = readExrFrame(p);
+      ASSERT_TRUE(back) << back.error().describe();
+      EXPECT_EQ(back->compression, c);
+      ASSERT_EQ(back->channels.size(), f.channels.size());
+      EXPECT_EQ(back->channels[0].name, "A.bits") << "OpenEXR lists channels in byte order";
+      for (const auto& ch : f.channels) {
+        const ExrChannel* b = back->channel(ch.name);
+        ASSERT_NE(b, nullptr) << ch.name;
+        EXPECT_TRUE(sameBits(b->data, ch.data)) << exrCompressionName(c) << " threads " << threads << ": " << ch.name;
+      }
+      ASSERT_NE(back->attribute("ar.sigma"), nullptr);
+      EXPECT_EQ(std::get<float>(back->attribute("ar.sigma")->value), 2.0f);
+      EXPECT_EQ(back->attribute("name"), nullptr) << "a single-part file has no part name";
+      const std::vector<char> bytes = fileBytes(p);
+      if (first.empty()) first = bytes;
+      else EXPECT_TRUE(bytes == first) << exrCompressionName(c) << ": the file changed with " << threads << " threads";
+    }
+  }
+  setExrWriterThreads(0);
+}
+
+// A chunk that deflate cannot shrink is stored unpacked (OpenEXR's readers take a chunk of its
+// unpacked size as such): random bits cost their own size and no more, zeros almost nothing.
+TEST_F(ImageIo, ExrZipStoresIncompressibleChunksUnpacked) {
+  ExrFrame f;
+  f.width = 64;
+  f.height = 40;
+  const size_t n = size_t(f.width) * f.height;
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<uint32_t> bits;
+  f.channels = {{"R", std::vector<float>(n)}};
+  for (auto& v : f.channels[0].data) {
+    uint32_t u = bits(rng);
+    std::memcpy(&v, &u, 4);
+  }
+  ASSERT_TRUE(writeExrFrame(path("random.exr"), f));
+  const size_t rawBytes = n * sizeof(float);
+  const size_t size = fs::file_size(path("random.exr"));
+  EXPECT_GE(size, rawBytes);
+  EXPECT_LT(size, rawBytes + 1024) << "an incompressible chunk must be stored as it is, not as a larger stream";
+  auto back = readExrFrame(path("random.exr"));
+  ASSERT_TRUE(back) << back.error().describe();
+  EXPECT_TRUE(sameBits(back->channels[0].data, f.channels[0].data));
+
+  std::fill(f.channels[0].data.begin(), f.channels[0].data.end(), 0.0f);
+  ASSERT_TRUE(writeExrFrame(path("zeros.exr"), f));
+  EXPECT_LT(fs::file_size(path("zeros.exr")), rawBytes / 20);
+  back = readExrFrame(path("zeros.exr"));
+  ASSERT_TRUE(back) << back.error().describe();
+  EXPECT_TRUE(sameBits(back->channels[0].data, f.channels[0].data));
 }
 
 TEST_F(ImageIo, ExrFrameWriterRefusesBadFrames) {

@@ -128,11 +128,13 @@ void progress(bool tty, uint32_t done, uint32_t total, double elapsed, const std
   std::fflush(stderr);
 }
 
-ExrFrame exrFrameOf(const RenderedFrame& rf, const FrameConfig& cfg, const Camera& cam, uint32_t frame, const double* time) {
+// Takes rf's planes (a 1080p frame with every channel holds 240 MB of them, not worth a copy);
+// the caller moves them back once the file is written.
+ExrFrame exrFrameOf(RenderedFrame& rf, const FrameConfig& cfg, const Camera& cam, uint32_t frame, const double* time) {
   ExrFrame f;
   f.width = rf.width;
   f.height = rf.height;
-  f.channels = rf.channels;
+  f.channels = std::move(rf.channels);
   const DescriptorParams& d = cfg.descriptor;
   f.attributes = {
       {"ar.sigma", d.sigma},
@@ -807,9 +809,11 @@ int main(int argc, char** argv) {
     ExrFrame exrFrame = exrFrameOf(job.rf, cfg, job.cam, job.f, job.animated ? &job.time : nullptr);
     exrFrame.compression = *exrCompression;
     exrFrame.zipLevel = exrZipLevel;
-    if (auto r = writeExrFrame(exr + ".part", exrFrame); !r) {
+    auto exrWritten = writeExrFrame(exr + ".part", exrFrame);
+    job.rf.channels = std::move(exrFrame.channels);
+    if (!exrWritten) {
       discardStaged();
-      return r.error();
+      return exrWritten.error();
     }
     staged.emplace_back(exr + ".part", exr);
     const auto tExr = std::chrono::steady_clock::now();

@@ -41,8 +41,9 @@ enum class ExrCompression : uint8_t { None, Rle, Zips, Zip, Piz };
 Result<ExrCompression> parseExrCompression(std::string_view name);
 const char* exrCompressionName(ExrCompression c);
 
-/// Threads of OpenEXR's global pool, which compresses the chunks of a frame in parallel
-/// (0 = in the calling thread). Process-wide.
+/// Threads that compress the chunks of a frame in parallel: for ZIP and ZIPS the module's own
+/// (exr_zip_chunk.hpp), for the other compressions OpenEXR's global pool (0 or 1 = the calling
+/// thread alone). Process-wide. The file does not depend on the count.
 void setExrWriterThreads(int threads);
 
 /// A whole frame: shape, channels and header attributes.
@@ -50,7 +51,7 @@ struct ExrFrame {
   uint32_t width = 0;
   uint32_t height = 0;
   ExrCompression compression = ExrCompression::Zip;  ///< on write; on read, the file's (if lossless)
-  int zipLevel = -1;  ///< on write, zip/zips: zlib level 1 (fastest) to 9, −1 = OpenEXR's default
+  int zipLevel = -1;  ///< on write, zip/zips: deflate level 1 (fastest) to 9, −1 = 6 (zlib's default)
   std::vector<ExrChannel> channels;     ///< on read: in the file's order (OpenEXR sorts by name)
   std::vector<ExrAttribute> attributes; ///< on read: every attribute of the five types above,
                                         ///< including standard ones (e.g. pixelAspectRatio)
@@ -63,6 +64,9 @@ struct ExrFrame {
 
 /// Writes `frame` as a scanline OpenEXR file, every channel FLOAT (32 bit), `frame.compression`
 /// (lossless; ZIP by default), data window (0,0)–(width−1,height−1). Atomic (atomic_write.hpp).
+/// ZIP and ZIPS: OpenEXR's core library writes the container and the chunks are deflated with
+/// libdeflate (the standard format; the files also carry the standard `type` attribute,
+/// "scanlineimage"); the other compressions go through OpenEXR's C++ writer.
 /// Errors: InvalidArgument (empty shape, a channel of the wrong size, an empty, duplicate or
 /// reserved name — `channels`, `compression`, `dataWindow`, `displayWindow`, `lineOrder`,
 /// `pixelAspectRatio`, `screenWindowCenter`, `screenWindowWidth`, `tiles`, `type`, `name`,

@@ -1,0 +1,88 @@
+#include "engine/image/exr_zip_chunk.hpp"
+
+#include <cstring>
+#include <utility>
+
+#include <libdeflate.h>
+
+namespace ar::detail {
+
+Result<ExrZipChunkEncoder> ExrZipChunkEncoder::create(int level) {
+  if (level < 1 || level > 12)
+    return makeError(ErrorCode::InvalidArgument, "EXR deflate level " + std::to_string(level) + " is outside 1..12");
+  ExrZipChunkEncoder e;
+  e.compressor_ = libdeflate_alloc_compressor(level);
+  if (!e.compressor_) return makeError(ErrorCode::OutOfMemory, "no memory for an EXR chunk compressor");
+  return e;
+}
+
+ExrZipChunkEncoder::ExrZipChunkEncoder(ExrZipChunkEncoder&& o) noexcept
+    : compressor_(std::exchange(o.compressor_, nullptr)), packed_(std::move(o.packed_)), split_(std::move(o.split_)),
+      predicted_(std::move(o.predicted_)) {}
+
+ExrZipChunkEncoder& ExrZipChunkEncoder::operator=(ExrZipChunkEncoder&& o) noexcept {
+  if (this != &o) {
+    if (compressor_) libdeflate_free_compressor(compressor_);
+    compressor_ = std::exchange(o.compressor_, nullptr);
+    packed_ = std::move(o.packed_);
+    split_ = std::move(o.split_);
+    predicted_ = std::move(o.predicted_);
+  }
+  return *this;
+}
+
+ExrZipChunkEncoder::~ExrZipChunkEncoder() {
+  if (compressor_) libdeflate_free_compressor(compressor_);
+}
+
+namespace {
+
+// Out of line with restrict-qualified parameters so that GCC vectorizes both loops (with the
+// buffers as members it cannot rule out aliasing).
+[[gnu::noinline]] void splitBytes(const uint8_t* __restrict in, size_t n, uint8_t* __restrict even,
+                                  uint8_t* __restrict odd) {
+  for (size_t i = 0; i < n / 2; ++i) {
+    even[i] = in[2 * i];
+    odd[i] = in[2 * i + 1];
+  }
+  if (n & 1) even[n / 2] = in[n - 1];
+}
+
+[[gnu::noinline]] void predictBytes(const uint8_t* __restrict in, size_t n, uint8_t* __restrict out) {
+  out[0] = in[0];
+  for (size_t i = 1; i < n; ++i) out[i] = uint8_t(in[i] - in[i - 1] + 128);
+}
+
+} // namespace
+
+bool ExrZipChunkEncoder::encode(std::span<const float* const> channels, uint32_t width, uint32_t y0, uint32_t y1,
+                                std::vector<uint8_t>& out) {
+  const size_t rowBytes = size_t(width) * sizeof(float);
+  const size_t n = size_t(y1 - y0) * channels.size() * rowBytes;
+  packed_.resize(n);
+  uint8_t* p = packed_.data();
+  for (uint32_t y = y0; y < y1; ++y)
+    for (const float* c : channels) {
+      std::memcpy(p, c + size_t(y) * width, rowBytes);
+      p += rowBytes;
+    }
+  if (n == 0) {
+    out.clear();
+    return false;
+  }
+  split_.resize(n);
+  predicted_.resize(n);
+  splitBytes(packed_.data(), n, split_.data(), split_.data() + (n + 1) / 2);
+  predictBytes(split_.data(), n, predicted_.data());
+  // Deflated into split_ (free again by then), at most n − 1 bytes: a stream as large as the
+  // chunk loses to the unpacked bytes. `out` gets the payload's exact size, no scratch capacity.
+  const size_t z = libdeflate_zlib_compress(compressor_, predicted_.data(), n, split_.data(), n - 1);
+  if (z == 0) {
+    out.assign(packed_.begin(), packed_.end());
+    return false;
+  }
+  out.assign(split_.begin(), split_.begin() + std::ptrdiff_t(z));
+  return true;
+}
+
+} // namespace ar::detail
