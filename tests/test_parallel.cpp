@@ -99,3 +99,27 @@ TEST(ParallelCompact, KeepsTheOrderForAnyThreadCount) {
 }
 
 } // namespace
+
+// Scratch arrays of 4 MiB and more come from the huge-page path of DefaultInitAllocator
+// (2 MiB aligned, madvise); smaller ones from std::allocator. Both must hold what is written,
+// survive growth across the threshold (a reallocation from one path to the other) and copies,
+// and be freed by the path that allocated them (the sanitizer build checks the frees).
+TEST(ScratchVector, LargeArraysAreHugePageAlignedAndBehaveLikeVectors) {
+  using ar::detail::ScratchVector;
+  constexpr size_t kHuge = size_t{2} << 20;
+  ScratchVector<uint32_t> small(1000);
+  for (size_t i = 0; i < small.size(); ++i) small[i] = uint32_t(i * 7);
+  ScratchVector<uint32_t> large((size_t{4} << 20) / sizeof(uint32_t) + 3);  // just above 4 MiB
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(large.data()) % kHuge, 0u);
+  for (size_t i = 0; i < large.size(); ++i) large[i] = uint32_t(i ^ 0x5a5a5a5au);
+  small.resize(3u << 20);  // 12 MiB: moves from the ordinary to the huge-page path
+  EXPECT_EQ(reinterpret_cast<uintptr_t>(small.data()) % kHuge, 0u);
+  for (size_t i = 0; i < 1000; ++i) ASSERT_EQ(small[i], uint32_t(i * 7)) << i;
+  ScratchVector<uint32_t> copy = large;
+  ASSERT_EQ(copy.size(), large.size());
+  EXPECT_TRUE(std::equal(copy.begin(), copy.end(), large.begin()));
+  EXPECT_EQ(copy.back(), uint32_t((large.size() - 1) ^ 0x5a5a5a5au));
+  copy.clear();
+  copy.shrink_to_fit();  // back below the threshold: freed by the huge-page path
+  EXPECT_EQ(copy.capacity(), 0u);
+}

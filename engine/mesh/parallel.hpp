@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <functional>
@@ -19,14 +20,23 @@
 #include <utility>
 #include <vector>
 
+#include <sys/mman.h>
+
 namespace ar::detail {
 
 /// An allocator whose value-less construct() default-initializes: a vector of trivial
 /// elements resized through it is left untouched, so that a large scratch array is first
 /// written (and its fresh pages faulted in) by the parallel loop that fills it, not zeroed by
 /// one thread beforehand.
+///
+/// Arrays of 4 MiB and more are placed on 2 MiB boundaries and offered to the kernel for
+/// transparent huge pages (madvise; a no-op where THP is off): the curvature precompute
+/// gathers at random from arrays of 50–100 MB, where 4 KiB pages miss the TLB on nearly
+/// every access (docs/PERFORMANCE.md: 12–20% faster, and it scales better with threads).
 template <typename T>
 struct DefaultInitAllocator : std::allocator<T> {
+  static constexpr std::size_t kLargeBytes = std::size_t{4} << 20;
+  static constexpr std::size_t kHugePage = std::size_t{2} << 20;
   template <typename U>
   struct rebind {
     using other = DefaultInitAllocator<U>;
@@ -34,6 +44,22 @@ struct DefaultInitAllocator : std::allocator<T> {
   DefaultInitAllocator() = default;
   template <typename U>
   DefaultInitAllocator(const DefaultInitAllocator<U>&) noexcept {}
+  T* allocate(std::size_t n) {
+    if (n > std::size_t(-1) / sizeof(T)) throw std::bad_array_new_length();
+    const std::size_t bytes = n * sizeof(T);
+    if (bytes < kLargeBytes) return std::allocator<T>::allocate(n);
+    const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+    void* p = nullptr;
+    if (rounded < bytes || ::posix_memalign(&p, kHugePage, rounded) != 0) throw std::bad_alloc();
+#ifdef MADV_HUGEPAGE
+    ::madvise(p, rounded, MADV_HUGEPAGE);  // advice only: failure leaves ordinary pages
+#endif
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, std::size_t n) noexcept {
+    if (n * sizeof(T) < kLargeBytes) std::allocator<T>::deallocate(p, n);
+    else ::free(p);
+  }
   template <typename U>
   void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
     ::new (static_cast<void*>(p)) U;
