@@ -296,6 +296,18 @@ std::vector<char> fileBytes(const std::string& p) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
+// n floats of uniformly random bit patterns (NaNs, infinities and subnormals among them).
+std::vector<float> randomBits(size_t n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<uint32_t> bits;
+  std::vector<float> v(n);
+  for (auto& x : v) {
+    const uint32_t u = bits(rng);
+    std::memcpy(&x, &u, 4);
+  }
+  return v;
+}
+
 bool sameBits(const std::vector<float>& a, const std::vector<float>& b) {
   return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size() * sizeof(float)) == 0;
 }
@@ -314,15 +326,12 @@ TEST_F(ImageIo, ExrZipFramesDecodeExactlyForAnyThreadCount) {
   f.height = 45;
   const size_t n = size_t(f.width) * f.height;
   std::mt19937 rng(11);
-  std::uniform_int_distribution<uint32_t> bits;
   std::normal_distribution<float> noise(0.0f, 1.0f);
-  ExrChannel smooth{"b.ramp", std::vector<float>(n)}, raw{"A.bits", std::vector<float>(n)},
+  ExrChannel smooth{"b.ramp", std::vector<float>(n)}, raw{"A.bits", randomBits(n, 11)},
       zeros{"a.a_channel_name_longer_than_thirty_one_bytes", std::vector<float>(n, 0.0f)},
       noisy{"S.Y", std::vector<float>(n)};
   for (size_t i = 0; i < n; ++i) {
     smooth.data[i] = float(i % f.width) * 0.25f + float(i / f.width);
-    uint32_t u = bits(rng);
-    std::memcpy(&raw.data[i], &u, 4);
     noisy.data[i] = noise(rng);
   }
   const uint32_t specials[] = {0x7fc00000u, 0x7f800001u, 0xff800000u, 0x7f800000u, 0x00000001u, 0x80000000u};
@@ -365,13 +374,7 @@ TEST_F(ImageIo, ExrZipStoresIncompressibleChunksUnpacked) {
   f.width = 64;
   f.height = 40;
   const size_t n = size_t(f.width) * f.height;
-  std::mt19937 rng(3);
-  std::uniform_int_distribution<uint32_t> bits;
-  f.channels = {{"R", std::vector<float>(n)}};
-  for (auto& v : f.channels[0].data) {
-    uint32_t u = bits(rng);
-    std::memcpy(&v, &u, 4);
-  }
+  f.channels = {{"R", randomBits(n, 3)}};
   ASSERT_TRUE(writeExrFrame(path("random.exr"), f));
   const size_t rawBytes = n * sizeof(float);
   const size_t size = fs::file_size(path("random.exr"));
