@@ -10,6 +10,8 @@ get_filename_component(AR_ROOT ${CMAKE_CURRENT_SOURCE_DIR}/../.. ABSOLUTE)
 find_package(Threads REQUIRED)
 find_package(TinyGLTF REQUIRED CONFIG)
 find_package(OpenEXR REQUIRED CONFIG)
+find_path(AR_LIBDEFLATE_INCLUDE_DIR libdeflate.h REQUIRED)  # the EXR writer's ZIP chunks
+find_library(AR_LIBDEFLATE_LIBRARY deflate REQUIRED)
 find_package(PNG REQUIRED)
 find_package(glm REQUIRED CONFIG)
 find_package(VulkanHeaders REQUIRED CONFIG)  # engine/core/result.hpp names VkResult
@@ -24,13 +26,16 @@ set(AR_LOADER_SOURCES
   ${AR_ROOT}/engine/image/image_io.cpp
   ${AR_ROOT}/engine/image/atomic_write.cpp
   ${AR_ROOT}/engine/image/exr_writer.cpp
+  ${AR_ROOT}/engine/image/exr_zip_chunk.cpp
   ${AR_ROOT}/engine/styles/textures.cpp
   ${AR_ROOT}/tests/support/loader_seeds.cpp)
 add_library(ar_loaders STATIC ${AR_LOADER_SOURCES})
 target_include_directories(ar_loaders PUBLIC ${AR_ROOT} ${AR_ROOT}/include)
 target_compile_definitions(ar_loaders PUBLIC GLM_FORCE_RADIANS GLM_FORCE_DEPTH_ZERO_TO_ONE VK_NO_PROTOTYPES)
 target_compile_options(ar_loaders PRIVATE -Wall -Wextra -Wno-missing-field-initializers)
-target_link_libraries(ar_loaders PUBLIC Vulkan::Headers glm::glm TinyGLTF::TinyGLTF OpenEXR::OpenEXR PNG::PNG Threads::Threads)
+target_include_directories(ar_loaders SYSTEM PRIVATE ${AR_LIBDEFLATE_INCLUDE_DIR})
+target_link_libraries(ar_loaders PUBLIC Vulkan::Headers glm::glm TinyGLTF::TinyGLTF OpenEXR::OpenEXR OpenEXR::OpenEXRCore
+                      ${AR_LIBDEFLATE_LIBRARY} PNG::PNG Threads::Threads)
 
 # How the harness meets AFL++ (fuzz_loader.cpp): plugin (afl-g++-fast as the compiler),
 # tracepc (plain g++ with -fsanitize-coverage=trace-pc, afl_trace_pc.c and AFL++'s runtime),
