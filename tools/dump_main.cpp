@@ -421,7 +421,7 @@ int main(int argc, char** argv) {
   app.add_flag("--list-presets", listPresets, "print every preset with the options it stands for, and exit");
   app.add_option("--exr-compression", exrCompressionName, "EXR compression, lossless: none|rle|zips|zip|piz")
       ->capture_default_str();
-  app.add_option("--exr-zip-level", exrZipLevel, "EXR zip/zips: zlib level 1 (fastest) to 9 (smallest)")->capture_default_str();
+  app.add_option("--exr-zip-level", exrZipLevel, "EXR zip/zips: deflate level 1 (fastest) to 9 (smallest)")->capture_default_str();
   app.add_option("--png-compression", pngLevel, "PNG zlib level 0 (fastest, largest) to 9 (smallest)")->capture_default_str();
   app.add_option("--threads", writerThreads, "threads that compress an EXR frame's chunks (0 = the writing thread alone)")
       ->capture_default_str();
