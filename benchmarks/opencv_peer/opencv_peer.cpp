@@ -57,9 +57,55 @@ float smoothstepf(float e0, float e1, float x) {
 // seven filters. They are kept out of line (one call per row): inlined into the row loop,
 // GCC 12 drops what the restrict parameters told it and tailRow is scalar again.
 
+// Each per-pixel loop is also built for x86-64-v3 (AVX2, FMA), picked at load time where the CPU
+// has it (GCC function multi-versioning): the project targets baseline x86-64, whose SSE2 loops
+// made the peer 2.6–3.4 ms slower at 1080p σ = 2 than an AVX2 build (docs/PERFORMANCE.md), and
+// OpenCV's own kernels dispatch to AVX2 at run time the same way.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && !defined(__SANITIZE_ADDRESS__)
+#define AR_PEER_LOOP [[gnu::noinline, gnu::target_clones("arch=x86-64-v3", "default")]]
+#else
+#define AR_PEER_LOOP [[gnu::noinline]]
+#endif
+
+// S_α's argument −2|k·K/α| (for one vectorized exp), then m·S_α(k) = m·sign(k)(1 − e)/(1 + e)
+// where covered, exact at ±∞; background garbage (NaN included) is discarded, never propagated.
+AR_PEER_LOOP void sAlphaArgRow(int w, const float* __restrict k, float kOverAlpha, float* __restrict u) {
+  for (int x = 0; x < w; ++x) u[x] = -2.0f * std::fabs(k[x] * kOverAlpha);
+}
+
+AR_PEER_LOOP void sAlphaRow(int w, const float* __restrict k, const float* __restrict m, const float* __restrict e,
+                            float* __restrict p) {
+  for (int x = 0; x < w; ++x) {
+    const float t = std::copysign((1.0f - e[x]) / (1.0f + e[x]), k[x]);
+    p[x] = keepIf(m[x] > 0.5f, m[x] * t);
+  }
+}
+
+// λ (Di Zenzo, largest eigenvalue: both terms ≥ 0, nothing cancels) from the four derivative
+// rows, and the argument −2·toL·λ of the tanh remap; λ itself stored only where asked.
+AR_PEER_LOOP void lambdaRow(int w, const float* __restrict ax, const float* __restrict ay, const float* __restrict bx,
+                            const float* __restrict by, float toL, float* __restrict lambdaOut, float* __restrict arg) {
+  const auto lambdaAt = [&](int x) {
+    const float n11 = ax[x] * ax[x] + bx[x] * bx[x];
+    const float n12 = ax[x] * ay[x] + bx[x] * by[x];
+    const float n22 = ay[x] * ay[x] + by[x] * by[x];
+    const float h = 0.5f * (n11 - n22);
+    return 0.5f * (n11 + n22) + std::sqrt(h * h + n12 * n12);
+  };
+  if (lambdaOut) {
+    for (int x = 0; x < w; ++x) {
+      const float lambda = lambdaAt(x);
+      lambdaOut[x] = lambda;
+      arg[x] = -2.0f * toL * lambda;
+    }
+  } else {
+    for (int x = 0; x < w; ++x) arg[x] = -2.0f * toL * lambdaAt(x);
+  }
+}
+
 // Section 5's normalization inputs besides the S_α planes: m, a1 = m·n.x, a2 = m·n.y,
 // background pixels exact zeros.
-[[gnu::noinline]] void maskRow(int w, const float* m, const float* nx, const float* ny, float* __restrict p2, float* __restrict p3,
+AR_PEER_LOOP void maskRow(int w, const float* m, const float* nx, const float* ny, float* __restrict p2, float* __restrict p3,
              float* __restrict p4) {
   for (int x = 0; x < w; ++x) {
     const float mm = m[x];
@@ -91,7 +137,7 @@ inline void tailPixel(const float* __restrict ex, const float* __restrict m, con
   q = keepIf(kappa > 0.0f, Lp / kappa);
 }
 
-[[gnu::noinline]] void tailRow(const float* __restrict ex, const float* __restrict m, const float* __restrict den,
+AR_PEER_LOOP void tailRow(const float* __restrict ex, const float* __restrict m, const float* __restrict den,
              const float* __restrict n1, const float* __restrict n2, const TailConstants c, int w,
              float* __restrict k1sRow, float* __restrict k2sRow, float* __restrict LRow, float* __restrict Sx,
              float* __restrict Sy) {
@@ -107,7 +153,7 @@ inline void tailPixel(const float* __restrict ex, const float* __restrict m, con
 }
 
 // S alone (PeerOptions::sOnly).
-[[gnu::noinline]] void tailRowS(const float* __restrict ex, const float* __restrict m, const float* __restrict den,
+AR_PEER_LOOP void tailRowS(const float* __restrict ex, const float* __restrict m, const float* __restrict den,
               const float* __restrict n1, const float* __restrict n2, const TailConstants c, int w,
               float* __restrict Sx, float* __restrict Sy) {
   for (int x = 0; x < w; ++x) {
@@ -120,7 +166,7 @@ inline void tailPixel(const float* __restrict ex, const float* __restrict m, con
 
 // With LOD: S accumulated with this scale's blend weight (1 − t where j = self, t where
 // j + 1 = self).
-[[gnu::noinline]] void tailRowBlend(const float* __restrict ex, const float* __restrict m, const float* __restrict den,
+AR_PEER_LOOP void tailRowBlend(const float* __restrict ex, const float* __restrict m, const float* __restrict den,
                   const float* __restrict n1, const float* __restrict n2, const TailConstants c, int w,
                   const float* __restrict jIndex, const float* __restrict tBlend, float self, float* __restrict Sx,
                   float* __restrict Sy) {
@@ -240,17 +286,12 @@ void OpenCvPeer::prepareRows(const PeerGBuffer& in, PeerOutput& out, int y0, int
     float* p3 = planes_[3].ptr<float>(y);
     float* p4 = planes_[4].ptr<float>(y);
     // S_α(k) = tanh(k·K/α) = sign(u)·(1 − e^{−2|u|})/(1 + e^{−2|u|}): one vectorized exp per
-    // value, exact at ±∞. Everything is computed unconditionally and selected by coverage,
-    // so that background garbage (NaN included) is discarded, never propagated.
+    // value (sAlphaArgRow, sAlphaRow).
     for (int c = 0; c < 2; ++c) {
       const float* k = (c == 0 ? in.k1 : in.k2).ptr<float>(y);
-      float* p = c == 0 ? p0 : p1;
-      for (int x = 0; x < w; ++x) u[x] = -2.0f * std::fabs(k[x] * kOverAlpha);
+      sAlphaArgRow(w, k, kOverAlpha, u);
       cv::hal::exp32f(u, e, w);
-      for (int x = 0; x < w; ++x) {
-        const float t = std::copysign((1.0f - e[x]) / (1.0f + e[x]), k[x]);
-        p[x] = keepIf(m[x] > 0.5f, m[x] * t);
-      }
+      sAlphaRow(w, k, m, e, c == 0 ? p0 : p1);
     }
     maskRow(w, m, nx, ny, p2, p3, p4);
     if (!lod) continue;
@@ -329,19 +370,10 @@ void OpenCvPeer::scaleRows(size_t scaleIndex, PeerOutput& out, int y0, int y1, S
       const float* bx = scratch.filtered[5].ptr<float>(r);
       const float* by = scratch.filtered[6].ptr<float>(r);
       const float* m = planes_[2].ptr<float>(y);
-      float* lambdaRow = lod || options_.sOnly ? nullptr : out.lambda.ptr<float>(y);
+      float* lambdaOut = lod || options_.sOnly ? nullptr : out.lambda.ptr<float>(y);
 
-      // Pass 1: λ (Di Zenzo, largest eigenvalue: both terms ≥ 0, nothing cancels) and the
-      // argument of the tanh remap.
-      for (int x = 0; x < w; ++x) {
-        const float n11 = ax[x] * ax[x] + bx[x] * bx[x];
-        const float n12 = ax[x] * ay[x] + bx[x] * by[x];
-        const float n22 = ay[x] * ay[x] + by[x] * by[x];
-        const float h = 0.5f * (n11 - n22);
-        const float lambda = 0.5f * (n11 + n22) + std::sqrt(h * h + n12 * n12);
-        if (lambdaRow) lambdaRow[x] = lambda;
-        arg[x] = -2.0f * toL * lambda;
-      }
+      // Pass 1: λ and the argument of the tanh remap (lambdaRow).
+      lambdaRow(w, ax, ay, bx, by, toL, lambdaOut, arg);
       cv::hal::exp32f(arg, ex, w);
 
       // Pass 2: L, k̂*, S (tailRow).
