@@ -199,11 +199,13 @@ Result<void> writeZipFrame(const std::string& file, const std::string& path, con
   std::vector<std::vector<uint8_t>> payload(chunks);
   std::atomic<uint32_t> next{0};
   std::atomic<bool> outOfMemory{false};
-  const auto encodeChunks = [&](detail::ExrZipChunkEncoder& enc) {
+  // Nothing may leave a worker (an exception there would end the process, and one on this
+  // thread would leave the workers unjoined): the scratch allocations are all that can throw.
+  const auto encodeChunks = [&](detail::ExrZipChunkEncoder& enc) noexcept {
     try {
       for (uint32_t i; !outOfMemory && (i = next++) < chunks;)
         enc.encode(planes, w, i * lines, std::min(h, (i + 1) * lines), payload[i]);
-    } catch (const std::bad_alloc&) {
+    } catch (...) {
       outOfMemory = true;
     }
   };
