@@ -261,10 +261,11 @@ Result<void> writeExrFrame(const std::string& path, const ExrFrame& frame) {
   ::close(tf.fd); // OpenEXR opens the file by name
   tf.fd = -1;
   if (frame.compression == ExrCompression::Zip || frame.compression == ExrCompression::Zips) {
-    Result<void> r = makeError(ErrorCode::OutOfMemory, "writing EXR '" + path + "': out of memory");
+    Result<void> r;
     try {
       r = writeZipFrame(tf.path, path, frame);
     } catch (const std::bad_alloc&) {
+      r = makeError(ErrorCode::OutOfMemory, "writing EXR '" + path + "': out of memory");
     }
     if (!r) {
       discardTempFile(tf);

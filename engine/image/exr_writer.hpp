@@ -42,8 +42,8 @@ Result<ExrCompression> parseExrCompression(std::string_view name);
 const char* exrCompressionName(ExrCompression c);
 
 /// Threads that compress the chunks of a frame in parallel: for ZIP and ZIPS the module's own
-/// (exr_zip_chunk.hpp), for the other compressions OpenEXR's global pool (0 or 1 = the calling
-/// thread alone). Process-wide. The file does not depend on the count.
+/// (exr_zip_chunk.hpp; 0 and 1 = the calling thread alone), for the other compressions OpenEXR's
+/// global pool (0 = the calling thread alone). Process-wide. The file does not depend on the count.
 void setExrWriterThreads(int threads);
 
 /// A whole frame: shape, channels and header attributes.

@@ -32,7 +32,7 @@ namespace ar::detail {
 /// Arrays of 4 MiB and more are placed on 2 MiB boundaries and offered to the kernel for
 /// transparent huge pages (madvise; a no-op where THP is off): the curvature precompute
 /// gathers at random from arrays of 50–100 MB, where 4 KiB pages miss the TLB on nearly
-/// every access (docs/PERFORMANCE.md: 12–20% faster, and it scales better with threads).
+/// every access (docs/PERFORMANCE.md: 1 thread 10%, 2 threads 18% faster on 2.2M vertices).
 template <typename T>
 struct DefaultInitAllocator : std::allocator<T> {
   static constexpr std::size_t kLargeBytes = std::size_t{4} << 20;
