@@ -108,7 +108,8 @@ std::string toJson(const BenchReport& r) {
         << str(stageName(f.passes[j].stage)) << ", \"ms\": " << summaryJson(f.passes[j].ms) << "}";
     o << "],\n";
     if (f.peerRan)
-      o << "     \"peer\": {\"ms\": " << summaryJson(f.peer) << ", \"max_abs_diff_S\": " << num(f.maxAbsDiffS)
+      o << "     \"peer\": {\"ms\": " << summaryJson(f.peer) << ", \"every_pixel_ms\": " << summaryJson(f.peerEveryPixel)
+        << ", \"max_abs_diff_S\": " << num(f.maxAbsDiffS)
         << ", \"ratio_peer_over_module\": " << num(f.peerRatio) << "}}";
     else
       o << "     \"peer\": null}";
@@ -190,11 +191,13 @@ std::string toMarkdown(const BenchReport& r) {
             : "GPU figures are the render graph's timestamps; ")
     << "wall is FrameRenderer::render() "
        "on the host (submit, wait, read-back of 7 channels and the style). \"Descriptor\" is SPEC sections 3–7 "
-       "(+ section 8 with LOD); the peer computes the same from the module's own G-buffer.\n\n";
+       "(+ section 8 with LOD); the peer computes the same from the module's own G-buffer, filtering only the "
+       "columns of each row block where S can be non-zero (exact: \"peer, every pixel\" is the same peer filtering "
+       "everything, its runs alternating with the first's, the same S to the bit); peer / module uses the first.\n\n";
 
   o << "| mesh | triangles | resolution | scales | style | frame GPU | raster | descriptor | style | frame wall | "
-       "OpenCV peer | peer / module | max abs ΔS |\n";
-  o << "|---|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+       "OpenCV peer | peer / module | max abs ΔS | peer, every pixel |\n";
+  o << "|---|---:|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
   for (const FrameResult& f : r.frames) {
     Summary styleStage = f.stages[static_cast<size_t>(Stage::Style)];
     o << "| " << f.config.mesh << " | " << f.triangles << " | " << resolution(f.config) << " | " << f.config.scalesLabel()
@@ -204,9 +207,9 @@ std::string toMarkdown(const BenchReport& r) {
     if (f.peerRan) {
       char diff[32];
       std::snprintf(diff, sizeof diff, "%.1e", f.maxAbsDiffS);
-      o << spread(f.peer) << " | " << fixed(f.peerRatio, 2) << " | " << diff << " |\n";
+      o << spread(f.peer) << " | " << fixed(f.peerRatio, 2) << " | " << diff << " | " << spread(f.peerEveryPixel) << " |\n";
     } else {
-      o << "– | – | – |\n";
+      o << "– | – | – | – |\n";
     }
   }
 

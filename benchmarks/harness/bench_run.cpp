@@ -312,15 +312,26 @@ Result<FrameResult> benchFrame(const VulkanContext& ctx, const Mesh& mesh, const
   peerOptions.sOnly = true;  // S is what is compared, and what the module's lean kernels store
   auto p = peer::OpenCvPeer::create(c.params, peerOptions);
   if (!p) return p.error();
-  peer::PeerOutput po;
-  std::vector<double> peerMs;
+  // The same peer filtering every pixel, its runs alternating with the first's: what the
+  // background skip saves on this frame's coverage (both give the same S to the bit).
+  peerOptions.skipBackground = false;
+  auto pAll = peer::OpenCvPeer::create(c.params, peerOptions);
+  if (!pAll) return pAll.error();
+  peer::PeerOutput po, poAll;
+  std::vector<double> peerMs, peerAllMs;
   for (int i = 0; i < settings.warmup + settings.repeats; ++i) {
-    const auto t0 = Clock::now();
+    auto t0 = Clock::now();
     AR_TRY(p->run(in, po));
     if (i >= settings.warmup) peerMs.push_back(msSince(t0));
+    t0 = Clock::now();
+    AR_TRY(pAll->run(in, poAll));
+    if (i >= settings.warmup) peerAllMs.push_back(msSince(t0));
   }
+  if (cv::norm(po.Sx, poAll.Sx, cv::NORM_INF) != 0.0 || cv::norm(po.Sy, poAll.Sy, cv::NORM_INF) != 0.0)
+    return makeError(ErrorCode::Internal, "the peer's S differs with and without its background skip");
   out.peerRan = true;
   out.peer = summarize(peerMs);
+  out.peerEveryPixel = summarize(peerAllMs);
   out.maxAbsDiffS = std::max(cv::norm(po.Sx, moduleSx, cv::NORM_INF), cv::norm(po.Sy, moduleSy, cv::NORM_INF));
   out.peerRatio = out.moduleDescriptor.median > 0.0 ? out.peer.median / out.moduleDescriptor.median : 0.0;
   return out;

@@ -104,7 +104,8 @@ struct FrameResult {
   Summary moduleDescriptor;  ///< stages Descriptor + Lod: what the peer computes
   std::vector<PassResult> passes;
   bool peerRan = false;
-  Summary peer;              ///< OpenCvPeer::run() wall time
+  Summary peer;              ///< OpenCvPeer::run() wall time (PeerOptions::skipBackground on)
+  Summary peerEveryPixel;    ///< the same with skipBackground off: every pixel filtered
   double maxAbsDiffS = 0.0;  ///< max |S_peer − S_module| over the frame, both components
   double peerRatio = 0.0;    ///< peer median / moduleDescriptor median
 };

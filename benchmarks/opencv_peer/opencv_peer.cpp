@@ -255,6 +255,8 @@ void OpenCvPeer::allocate(int width, int height, PeerOutput& out) {
     if (lod || options_.sOnly) m->release();
     else m->create(height, width, CV_32F);
   }
+  coveredFirst_.resize(static_cast<size_t>(height));
+  coveredEnd_.resize(static_cast<size_t>(height));
   scratch_.resize(static_cast<size_t>(stripes_));
   int maxBlock = 1;
   for (const Scale& k : kernels_) maxBlock = std::max(maxBlock, blockRowsFor(k, width));
@@ -294,6 +296,12 @@ void OpenCvPeer::prepareRows(const PeerGBuffer& in, PeerOutput& out, int y0, int
       sAlphaRow(w, k, m, e, c == 0 ? p0 : p1);
     }
     maskRow(w, m, nx, ny, p2, p3, p4);
+    // The covered columns of this row (p2 > 0 exactly where covered), while it is in cache.
+    int first = 0, end = w;
+    while (first < w && !(p2[first] > 0.0f)) ++first;
+    while (end > first && !(p2[end - 1] > 0.0f)) --end;
+    coveredFirst_[static_cast<size_t>(y)] = first;
+    coveredEnd_[static_cast<size_t>(y)] = end;
     if (!lod) continue;
 
     // σ(p) (section 8), clamped to the scale range, as (j, t) with
@@ -350,17 +358,51 @@ void OpenCvPeer::scaleRows(size_t scaleIndex, PeerOutput& out, int y0, int y1, S
   float* arg = scratch.row0.data();
   float* ex = scratch.row1.data();
 
+  const int h = planes_[0].rows;
+  const bool onlyS = lod || options_.sOnly;
   for (int b0 = y0; b0 < y1; b0 += block) {
     const int b1 = std::min(b0 + block, y1);
-    // A row range of the whole plane: without BORDER_ISOLATED OpenCV reads the R halo rows
-    // beyond it from the plane and replicates only at the image's edges.
-    for (int f = 0; f < 7; ++f) {
-      const FilterSpec& spec = kFilters[f];
-      cv::Mat dst = scratch.filtered[f].rowRange(0, b1 - b0);
-      cv::sepFilter2D(planes_[spec.plane].rowRange(b0, b1), dst, CV_32F, spec.dx ? k.derivative : k.smooth,
-                      spec.dy ? k.derivative : k.smooth, cv::Point(-1, -1), 0.0, cv::BORDER_REPLICATE);
+    // The columns [x0, x1) where an output of rows [b0, b1) can be non-zero (skipBackground).
+    int x0 = 0, x1 = w;
+    if (options_.skipBackground) {
+      // S alone: the covered pixels of the block's rows; every channel: any covered pixel
+      // within R rows and R columns.
+      const int r0 = onlyS ? b0 : std::max(0, b0 - k.radius), r1 = onlyS ? b1 : std::min(h, b1 + k.radius);
+      x0 = w;
+      x1 = 0;
+      for (int y = r0; y < r1; ++y) {
+        x0 = std::min(x0, coveredFirst_[static_cast<size_t>(y)]);
+        x1 = std::max(x1, coveredEnd_[static_cast<size_t>(y)]);
+      }
+      if (!onlyS && x0 < x1) {
+        x0 = std::max(0, x0 - k.radius);
+        x1 = std::min(w, x1 + k.radius);
+      }
+      x1 = std::max(x0, x1);
+    }
+    const int cols = x1 - x0;
+    if (cols > 0) {
+      // A row and column range of the whole plane: without BORDER_ISOLATED OpenCV reads the R
+      // halo rows and columns beyond it from the plane and replicates only at the image's edges.
+      for (int f = 0; f < 7; ++f) {
+        const FilterSpec& spec = kFilters[f];
+        cv::Mat dst = scratch.filtered[f](cv::Rect(0, 0, cols, b1 - b0));
+        cv::sepFilter2D(planes_[spec.plane](cv::Rect(x0, b0, cols, b1 - b0)), dst, CV_32F,
+                        spec.dx ? k.derivative : k.smooth, spec.dy ? k.derivative : k.smooth, cv::Point(-1, -1), 0.0,
+                        cv::BORDER_REPLICATE);
+      }
     }
     for (int y = b0; y < b1; ++y) {
+      // Outside [x0, x1) every output is exactly zero (with LOD: nothing to add).
+      if (!lod) {
+        for (cv::Mat* o : {&out.Sx, &out.Sy, &out.k1s, &out.k2s, &out.lambda, &out.L}) {
+          if (o->empty()) continue;
+          float* row = o->ptr<float>(y);
+          std::fill(row, row + x0, 0.0f);
+          std::fill(row + x1, row + w, 0.0f);
+        }
+      }
+      if (cols == 0) continue;
       const int r = y - b0;
       const float* n1 = scratch.filtered[0].ptr<float>(r);
       const float* n2 = scratch.filtered[1].ptr<float>(r);
@@ -369,23 +411,24 @@ void OpenCvPeer::scaleRows(size_t scaleIndex, PeerOutput& out, int y0, int y1, S
       const float* ay = scratch.filtered[4].ptr<float>(r);
       const float* bx = scratch.filtered[5].ptr<float>(r);
       const float* by = scratch.filtered[6].ptr<float>(r);
-      const float* m = planes_[2].ptr<float>(y);
-      float* lambdaOut = lod || options_.sOnly ? nullptr : out.lambda.ptr<float>(y);
+      const float* m = planes_[2].ptr<float>(y) + x0;
+      float* lambdaOut = onlyS ? nullptr : out.lambda.ptr<float>(y) + x0;
+      float* sx = out.Sx.ptr<float>(y) + x0;
+      float* sy = out.Sy.ptr<float>(y) + x0;
 
       // Pass 1: λ and the argument of the tanh remap (lambdaRow).
-      lambdaRow(w, ax, ay, bx, by, toL, lambdaOut, arg);
-      cv::hal::exp32f(arg, ex, w);
+      lambdaRow(cols, ax, ay, bx, by, toL, lambdaOut, arg);
+      cv::hal::exp32f(arg, ex, cols);
 
       // Pass 2: L, k̂*, S (tailRow).
       const TailConstants tc{expBeta, denMin, eps};
       if (!lod && options_.sOnly)
-        tailRowS(ex, m, den, n1, n2, tc, w, out.Sx.ptr<float>(y), out.Sy.ptr<float>(y));
+        tailRowS(ex, m, den, n1, n2, tc, cols, sx, sy);
       else if (!lod)
-        tailRow(ex, m, den, n1, n2, tc, w, out.k1s.ptr<float>(y), out.k2s.ptr<float>(y), out.L.ptr<float>(y),
-                out.Sx.ptr<float>(y), out.Sy.ptr<float>(y));
+        tailRow(ex, m, den, n1, n2, tc, cols, out.k1s.ptr<float>(y) + x0, out.k2s.ptr<float>(y) + x0,
+                out.L.ptr<float>(y) + x0, sx, sy);
       else
-        tailRowBlend(ex, m, den, n1, n2, tc, w, lodIndex_.ptr<float>(y), lodT_.ptr<float>(y), self,
-                     out.Sx.ptr<float>(y), out.Sy.ptr<float>(y));
+        tailRowBlend(ex, m, den, n1, n2, tc, cols, lodIndex_.ptr<float>(y) + x0, lodT_.ptr<float>(y) + x0, self, sx, sy);
     }
   }
 }

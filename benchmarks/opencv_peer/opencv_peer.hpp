@@ -13,6 +13,9 @@
 ///     then one fused, vectorizable per-pixel loop: mask-normalized division, Di Zenzo λ,
 ///     σ^(2γ) normalization, tanh remap, emphasis and the combination of section 7;
 ///  3. with LOD, each scale's S is accumulated at once with its blend weight at σ(p).
+/// With PeerOptions::skipBackground (the default) a row block is filtered only over the columns
+/// where one of its outputs can be non-zero (the covered pixels, from a per-row extent found
+/// while the mask plane is made), and exact zeros are written elsewhere.
 /// The image is cut into horizontal stripes run under `cv::parallel_for_` (OpenCV 4.6's
 /// sepFilter2D on float images is single-threaded), and each stripe into row blocks so that
 /// the filtered planes stay in cache. A block's filters are called on a row range (ROI) of
@@ -69,6 +72,13 @@ struct PeerOptions {
   /// Store S alone (k1s, k2s, lambda and L left empty), as a host that consumes only S would
   /// and as the module's lean kernels do: what ar-bench times.
   bool sOnly = false;
+  /// Filter only the columns of a row block where an output can be non-zero, and write exact
+  /// zeros elsewhere: S (and, with LOD, the blend) is zero wherever m ≤ 0.5, so with S alone
+  /// only the covered pixels of the block's rows are filtered; with every channel, the covered
+  /// pixels of the block's rows and its 2R halo rows, widened by R (outside that, every
+  /// filter window is background and every channel exactly zero). The same outputs to the
+  /// bit as false (tested); an object on an empty background costs only its bounding boxes.
+  bool skipBackground = true;
 };
 
 /// SPEC.md sections 3-8 with OpenCV on the CPU. Move-only value; not thread-safe (one run at
@@ -120,6 +130,8 @@ private:
   // Whole-image planes, reused between runs of one size.
   cv::Mat planes_[5];          ///< m·S_α(k1), m·S_α(k2), m, a1, a2
   cv::Mat lodIndex_, lodT_;    ///< σ(p) as (j, t): S = (1 − t)·S_j + t·S_{j+1}
+  /// Per row, the first and one past the last covered column (first ≥ last: none).
+  std::vector<int> coveredFirst_, coveredEnd_;
   std::vector<Scratch> scratch_;
 };
 

@@ -171,6 +171,86 @@ TEST(OpenCvPeer, TinyImages) {
     expectSingleScaleMatches(baseParams(2.0f), w, h, {}, peer::PeerOptions{2, 0});
 }
 
+// skipBackground filters only the columns of a block where an output can be non-zero: the
+// same outputs to the bit as filtering everything, on G-buffers whose coverage leaves whole
+// blocks, rows and column ranges empty (and against the reference).
+TEST(OpenCvPeer, SkippingTheBackgroundChangesNothing) {
+  const uint32_t seed = test::freshSeed();
+  SCOPED_TRACE(test::seedTrace(seed));
+  const int w = 97, h = 83;
+  struct Region {
+    const char* name;
+    bool (*covered)(int x, int y);
+  };
+  const Region regions[] = {
+      {"a rectangle", [](int x, int y) { return x >= 30 && x < 51 && y >= 20 && y < 36; }},
+      {"two blobs in other rows and columns",
+       [](int x, int y) { return (x - 10) * (x - 10) + (y - 8) * (y - 8) < 30 || (x - 80) * (x - 80) + (y - 70) * (y - 70) < 50; }},
+      {"the image corners", [](int x, int y) { return (x == 0 && y == 0) || (x == 96 && y == 82) || (x < 3 && y > 79); }},
+      {"the left and right edges", [](int x, int) { return x < 2 || x > 93; }},
+      {"nothing", [](int, int) { return false; }},
+  };
+  test::RandomGBufferOptions opt;
+  opt.garbageBackground = true;
+  const test::GBufferF base = test::toFloat(test::randomGBuffer(w, h, seed, opt));
+  for (const Region& region : regions) {
+    SCOPED_TRACE(region.name);
+    test::GBufferF gf = base;
+    for (int y = 0; y < h; ++y)
+      for (int x = 0; x < w; ++x)
+        if (!region.covered(x, y)) gf.mask[static_cast<size_t>(y) * w + static_cast<size_t>(x)] = 0.0f;
+    const Planes in = toPlanes(gf);
+    for (float sigma : {1.0f, 4.0f})
+      for (int blockRows : {0, 3})
+        for (bool sOnly : {false, true})
+          for (LodMode lod : {LodMode::Off, LodMode::Uniform}) {
+            if (lod != LodMode::Off && sOnly) continue;
+            SCOPED_TRACE("sigma " + std::to_string(sigma) + ", blockRows " + std::to_string(blockRows) +
+                         (sOnly ? ", S only" : "") + (lod != LodMode::Off ? ", LOD" : ""));
+            DescriptorParams p = baseParams(sigma);
+            p.lod = lod;
+            p.scales = 3;
+            p.sigmaMin = 1.0f;
+            p.sigmaMax = 4.0f;
+            peer::PeerOutput outs[2];
+            for (int skip = 0; skip < 2; ++skip) {
+              peer::PeerOptions o{2, blockRows};
+              o.sOnly = sOnly;
+              o.skipBackground = skip == 1;
+              auto peer = peer::OpenCvPeer::create(p, o);
+              ASSERT_TRUE(peer) << peer.error().describe();
+              // Outputs poisoned first: a pixel the skipping run leaves unwritten fails.
+              for (cv::Mat* m : {&outs[skip].Sx, &outs[skip].Sy, &outs[skip].k1s, &outs[skip].k2s, &outs[skip].lambda,
+                                 &outs[skip].L}) {
+                m->create(h, w, CV_32F);
+                m->setTo(std::nanf(""));
+              }
+              auto ran = peer->run(in.view(), outs[skip]);
+              ASSERT_TRUE(ran) << ran.error().describe();
+            }
+            const cv::Mat peer::PeerOutput::*channels[] = {&peer::PeerOutput::Sx, &peer::PeerOutput::Sy,
+                                                           &peer::PeerOutput::k1s, &peer::PeerOutput::k2s,
+                                                           &peer::PeerOutput::lambda, &peer::PeerOutput::L};
+            for (const auto c : channels) {
+              const cv::Mat &all = outs[0].*c, &skipped = outs[1].*c;
+              ASSERT_EQ(all.empty(), skipped.empty());
+              if (all.empty()) continue;
+              EXPECT_TRUE(cv::checkRange(skipped)) << "an unwritten (poisoned) pixel";
+              EXPECT_EQ(cv::norm(all, skipped, cv::NORM_INF), 0.0);
+            }
+            if (lod == LodMode::Off && !sOnly) {
+              const ref::ScaleChannels want = ref::descriptorAtScale(test::toDouble(gf), p, sigma);
+              Diff d = compare(outs[1].Sx, want.Sx);
+              EXPECT_LE(d.excess, kTolS) << "S.x " << where(d);
+              d = compare(outs[1].lambda, want.lambda, kTolLambdaRel);
+              EXPECT_LE(d.excess, kTolLambdaAbs) << "lambda " << where(d);
+              d = compare(outs[1].k1s, want.k1s);
+              EXPECT_LE(d.excess, kTolCurvature) << "k1s " << where(d);
+            }
+          }
+  }
+}
+
 void expectLodMatches(DescriptorParams p, int w, int h) {
   const uint32_t seed = test::freshSeed();
   SCOPED_TRACE(test::seedTrace(seed));
