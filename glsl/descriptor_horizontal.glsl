@@ -4,8 +4,10 @@
 //   uSmoothH   RGBA32F (Σ m·S_α(k1)·g, Σ m·S_α(k2)·g, Σ m·g, m(p))  as curvature_smooth_h.comp;
 //   uGradientH RGBA32F (a1 ⊗ g', a1 ⊗ g, a2 ⊗ g', a2 ⊗ g), a_c = m·n_c, as normal_gradient_h.comp.
 // Same sums in the same order as those two kernels, so the results are theirs bit for bit.
+// An invocation whose samples meet no covered tile (the coverage tiles at binding 5,
+// ar_coverage.glsl) skips them: they are all zero, and it writes the zeros the loop would.
 // With AR_LOD_TILES (the LOD blend on) an invocation returns at once, writing nothing, when no
-// vertical output within the radius reads its row for this level (the tile mask at binding 5).
+// vertical output within the radius reads its row for this level (the tile mask at binding 6).
 #define AR_TAPS_BINDING 2
 #include "ar_common.glsl"
 #include "ar_gaussian.glsl"
@@ -15,10 +17,12 @@ layout(set = 0, binding = 0, rgba32f) uniform readonly image2D uCurvature;  // (
 layout(set = 0, binding = 1, rgba32f) uniform readonly image2D uNormal;     // (n.x, n.y, n.z, m)
 layout(set = 0, binding = 3, rgba32f) uniform writeonly image2D uSmoothH;
 layout(set = 0, binding = 4, rgba32f) uniform writeonly image2D uGradientH;
+layout(set = 0, binding = 5, r32f) uniform readonly image2D uCoverage;
 #ifdef AR_LOD_TILES
-layout(set = 0, binding = 5, r32f) uniform readonly image2D uTiles;
+layout(set = 0, binding = 6, r32f) uniform readonly image2D uTiles;
 #endif
 #include "ar_lod_tiles.glsl"
+#include "ar_coverage.glsl"
 layout(push_constant) uniform Push {
   float kOverAlpha;
   int level;  // the LOD level j of this scale (AR_LOD_TILES only)
@@ -42,6 +46,7 @@ void main() {
     smooth_[o] = vec4(0.0);
     grad[o] = vec4(0.0);
   }
+  if (arCoverageMeets(ivec2(x0 - AR_RADIUS, y), ivec2(x0 + AR_BLOCK - 1 + AR_RADIUS, y)))
   for (int i = 0; i < AR_SPAN; ++i) {
     const ivec2 p = ivec2(clamp(x0 - AR_RADIUS + i, 0, size.x - 1), y);
     const vec4 c = imageLoad(uCurvature, p);

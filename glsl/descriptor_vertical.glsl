@@ -7,8 +7,12 @@
 //   S  RG32F   combine(k̂*, L).
 // Same sums in the same order and the same helpers (ar_common.glsl) as curvature_smooth_v.comp
 // and normal_gradient_v_fused.comp, so the results are theirs bit for bit.
+// An invocation whose inputs are all zero skips them (the coverage tiles at binding 7,
+// ar_coverage.glsl): DescriptorH's outputs in this block's window come from the G-buffer rows
+// y0 − R .. y0 + 7 + R and, the horizontal blocks computing 8 outputs from 2R + 8 samples, the
+// columns of the block of x widened by R; with no covered tile there they are all +0.
 // With AR_LOD_TILES (the LOD blend on) an invocation whose block lies in a tile that no blend
-// reads at this level returns at once, writing nothing (the tile mask at binding 7).
+// reads at this level returns at once, writing nothing (the tile mask at binding 8).
 #define AR_TAPS_BINDING 2
 #include "ar_common.glsl"
 #include "ar_gaussian.glsl"
@@ -20,10 +24,12 @@ layout(set = 0, binding = 3, rg32f) uniform writeonly image2D uSmoothed;
 layout(set = 0, binding = 4, r32f) uniform writeonly image2D uLambda;
 layout(set = 0, binding = 5, r32f) uniform writeonly image2D uL;
 layout(set = 0, binding = 6, rg32f) uniform writeonly image2D uS;
+layout(set = 0, binding = 7, r32f) uniform readonly image2D uCoverage;
 #ifdef AR_LOD_TILES
-layout(set = 0, binding = 7, r32f) uniform readonly image2D uTiles;
+layout(set = 0, binding = 8, r32f) uniform readonly image2D uTiles;
 #endif
 #include "ar_lod_tiles.glsl"
+#include "ar_coverage.glsl"
 // False in the lean variant (ScaleDescriptorPass, when nothing consumes k̂*, λ and L): only S
 // is stored (every value is still computed; S needs them).
 layout(constant_id = 2) const bool AR_ALL_CHANNELS = true;
@@ -51,6 +57,8 @@ void main() {
     centre[o] = 0.0;
     grad[o] = vec4(0.0);
   }
+  const int bx = x / AR_BLOCK * AR_BLOCK;  // the horizontal block of x (kernels' AR_BLOCK)
+  if (arCoverageMeets(ivec2(bx - AR_RADIUS, y0 - AR_RADIUS), ivec2(bx + AR_BLOCK - 1 + AR_RADIUS, y0 + AR_BLOCK - 1 + AR_RADIUS)))
   for (int i = 0; i < AR_SPAN; ++i) {
     const ivec2 p = ivec2(x, clamp(y0 - AR_RADIUS + i, 0, size.y - 1));
     const vec4 s = imageLoad(uSmoothH, p);

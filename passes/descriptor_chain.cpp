@@ -40,6 +40,9 @@ Result<std::unique_ptr<DescriptorChain>> DescriptorChain::create(const VulkanCon
     if (!reduce) return reduce.error();
     chain->reduce_ = std::move(*reduce);
   }
+  auto coverage = CoverageTilesPass::create(ctx);
+  if (!coverage) return coverage.error();
+  chain->coverage_ = std::move(*coverage);
   auto lod = LodBlendPass::create(ctx, params);
   if (!lod) return lod.error();
   chain->lod_ = std::move(*lod);
@@ -76,6 +79,7 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
       }
     pyramid = reduce_->addTo(graph, gbuffer.curvature, gbuffer.normal, requiredPyramidPads(need));
   }
+  ImageHandle coverage;  // made before the first exact scale, read by all of them
   for (size_t j = 0; j < levels_.size(); ++j) {
     Level& lv = levels_[j];
     DescriptorLevelImages li;
@@ -87,7 +91,8 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
       if (!o) return o.error();
       c = o->channels;
     } else {
-      auto o = lv.pass->addTo(graph, {gbuffer.curvature, gbuffer.normal, out.lodTiles, static_cast<int>(j)});
+      if (!coverage.valid()) coverage = coverage_->addTo(graph, gbuffer.curvature, gbuffer.normal);
+      auto o = lv.pass->addTo(graph, {gbuffer.curvature, gbuffer.normal, out.lodTiles, static_cast<int>(j), coverage});
       if (!o) return o.error();
       c = o->channels;
     }

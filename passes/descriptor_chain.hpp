@@ -2,6 +2,7 @@
 /// @file descriptor_chain.hpp
 /// The whole Apparent Relief descriptor on the GPU (SPEC.md sections 3-8): for each scale
 /// (one at params.sigma with LodMode::Off, else the M geometric scales σ_j)
+///   CoverageTiles (once, before the first exact scale) → which 8×8 tiles hold covered pixels,
 ///   DescriptorH → both horizontal filter halves from one read of the G-buffer,
 ///   DescriptorV → k̂*, λ, L, S_j from registers (ScaleDescriptorPass: two passes per scale),
 /// then, with LOD, LodSigma → σ(p) and LodBlend.S → S. With FilterMode::Pyramid a scale of
@@ -30,6 +31,7 @@
 #include "engine/descriptor/params.hpp"
 #include "engine/graph/render_graph.hpp"
 #include "engine/vk/context.hpp"
+#include "passes/coverage_tiles_pass.hpp"
 #include "passes/gbuffer_layout.hpp"
 #include "passes/lod_blend_pass.hpp"
 #include "passes/pyramid_descriptor_pass.hpp"
@@ -101,6 +103,7 @@ private:
   DescriptorParams params_{};
   std::vector<Level> levels_;
   std::unique_ptr<LodBlendPass> lod_;
+  std::unique_ptr<CoverageTilesPass> coverage_;  // the exact scales' coverage tiles
   std::unique_ptr<PyramidReducePass> reduce_;  ///< with a pyramid scale only
   int pyramidLevels_ = 0;                      ///< the deepest level a scale uses
 };

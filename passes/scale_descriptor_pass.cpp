@@ -25,12 +25,12 @@ Result<std::unique_ptr<ScaleDescriptorPass>> ScaleDescriptorPass::create(const V
   pass->lodTiles_ = params.lod != LodMode::Off;
   AR_TRY(pass->setParams(params));
   constexpr VkDescriptorType I = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, U = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-  // Binding 2 is the tap table in every filter kernel (AR_TAPS_BINDING); the last binding of
-  // each is the tile mask, declared by the _tiles variants only.
-  constexpr VkDescriptorType hBindings[] = {I, I, U, I, I, I};
-  constexpr VkDescriptorType vBindings[] = {I, I, U, I, I, I, I, I};
-  const std::span<const VkDescriptorType> hb(hBindings, pass->lodTiles_ ? 6 : 5);
-  const std::span<const VkDescriptorType> vb(vBindings, pass->lodTiles_ ? 8 : 7);
+  // Binding 2 is the tap table in every filter kernel (AR_TAPS_BINDING), then the outputs,
+  // the coverage tiles, and last the LOD tile mask, declared by the _tiles variants only.
+  constexpr VkDescriptorType hBindings[] = {I, I, U, I, I, I, I};
+  constexpr VkDescriptorType vBindings[] = {I, I, U, I, I, I, I, I, I};
+  const std::span<const VkDescriptorType> hb(hBindings, pass->lodTiles_ ? 7 : 6);
+  const std::span<const VkDescriptorType> vb(vBindings, pass->lodTiles_ ? 9 : 8);
   const SpecConstant spec[] = {pass->taps_->radiusConstant()};
   auto h = ComputeKernel::create(ctx, pass->lodTiles_ ? "descriptor_horizontal_tiles.comp" : "descriptor_horizontal.comp",
                                  hb, sizeof(HorizontalPush), spec);
@@ -78,6 +78,8 @@ void ScaleDescriptorPass::updateRegions() {
 
 Result<ScaleDescriptorPass::Outputs> ScaleDescriptorPass::addTo(RenderGraph& graph, const Inputs& in) {
   const float s = sigma();
+  if (!in.coverage.valid())
+    return makeError(ErrorCode::InvalidArgument, scaledName("DescriptorH", s) + ": no coverage tiles were given");
   if (lodTiles_ && !in.lodTiles.valid())
     return makeError(ErrorCode::InvalidArgument, scaledName("DescriptorH", s) + ": the LOD blend is on but no tile mask was given");
   hpush_.level = in.lodLevel;
@@ -94,14 +96,14 @@ Result<ScaleDescriptorPass::Outputs> ScaleDescriptorPass::addTo(RenderGraph& gra
   constexpr uint32_t block = kFilterBlock;
   std::vector<KernelBinding> hb = {KernelBinding::reads(0, in.curvature), KernelBinding::reads(1, in.normal),
                                    KernelBinding::uniform(2, taps), KernelBinding::writes(3, out.smoothH),
-                                   KernelBinding::writes(4, out.gradientH)};
+                                   KernelBinding::writes(4, out.gradientH), KernelBinding::reads(5, in.coverage)};
   std::vector<KernelBinding> vb = {KernelBinding::reads(0, out.smoothH), KernelBinding::reads(1, out.gradientH),
                                    KernelBinding::uniform(2, taps),       KernelBinding::writes(3, c.smoothed),
                                    KernelBinding::writes(4, c.lambda),    KernelBinding::writes(5, c.L),
-                                   KernelBinding::writes(6, c.S)};
+                                   KernelBinding::writes(6, c.S),         KernelBinding::reads(7, in.coverage)};
   if (lodTiles_) {
-    hb.push_back(KernelBinding::reads(5, in.lodTiles));
-    vb.push_back(KernelBinding::reads(7, in.lodTiles));
+    hb.push_back(KernelBinding::reads(6, in.lodTiles));
+    vb.push_back(KernelBinding::reads(8, in.lodTiles));
   }
   addComputePass(graph, scaledName("DescriptorH", s), horizontal_, std::move(hb), {out.smoothH, block, 1, lodTiles_ ? &hRegion_ : nullptr}, &hpush_,
                  sizeof(HorizontalPush));

@@ -18,6 +18,9 @@
 /// DescriptorV the 8×8 tiles whose bit is clear, DescriptorH the rows no kept vertical output
 /// reaches. Those pixels of the four channels stay unwritten, which is what lets 4 LOD scales
 /// cost about what the pixels of each scale cost; the blended results are unchanged to the bit.
+/// Both read the G-buffer's coverage tiles (CoverageTilesPass) and skip the samples of a window
+/// that meets no covered tile, which are all zero there: the outputs are the same to the bit,
+/// at the cost of a few tile loads per invocation (glsl/ar_coverage.glsl).
 /// DescriptorV stores only S when the compiled graph consumes none of k̂*, λ, L (a second
 /// kernel, LeanKernel). Both also dispatch only the workgroups of lodLevelRegion() (recomputed by setParams): on
 /// lavapipe a workgroup that returns at once still costs ≈ 10 µs, ≈ 20 ms per pass at 1080p.
@@ -57,6 +60,7 @@ public:
     ImageHandle normal;     ///< RGBA32F (n.x, n.y, n.z, m), G-buffer
     ImageHandle lodTiles;   ///< the LOD blend's tile mask; required with the blend on, ignored otherwise
     int lodLevel = 0;       ///< this scale's index j among the blend's levels
+    ImageHandle coverage;   ///< CoverageTilesPass's tiles of these G-buffer images; required
   };
   struct Outputs {
     ImageHandle smoothH;    ///< RGBA32F, the smoothing's horizontal half

@@ -457,8 +457,9 @@ TEST_F(CApiTest, PyramidFilterAndTheFirstVersionOfDescriptorParams) {
   ASSERT_EQ(r, AR_SUCCESS) << arGetLastError(c);
   ArDescriptorParams fast = dp;
   fast.filter = AR_FILTER_PYRAMID;
-  // σ = 8 on level 2: PyramidReduce[1], [2], PyramidH, V, Expand instead of DescriptorH, V.
-  EXPECT_EQ(passesOf(fast, &r), exact + 3);
+  // σ = 8 on level 2: PyramidReduce[1], [2], PyramidH, V, Expand instead of CoverageTiles,
+  // DescriptorH, V.
+  EXPECT_EQ(passesOf(fast, &r), exact + 2);
   ASSERT_EQ(r, AR_SUCCESS) << arGetLastError(c);
   ArDescriptorParams old = fast;
   old.structSize = static_cast<uint32_t>(offsetof(ArDescriptorParams, filter));

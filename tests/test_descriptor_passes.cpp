@@ -31,6 +31,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <functional>
 
 #include <algorithm>
 #include <cmath>
@@ -44,6 +45,7 @@
 #include "engine/graph/compiled_graph.hpp"
 #include "tests/reference_passes/curvature_smooth_pass.hpp"
 #include "tests/reference_passes/curvedness_pass.hpp"
+#include "passes/coverage_tiles_pass.hpp"
 #include "passes/descriptor_chain.hpp"
 #include "tests/reference_passes/descriptor_combine_pass.hpp"
 #include "passes/gaussian_taps.hpp"
@@ -393,50 +395,138 @@ TEST_F(GpuTest, ChainMatchesReferenceAtOneScale) {
   }
 }
 
-// The chain's two passes per scale (ScaleDescriptorPass) compute the same sums in the same
-// order as the reference passes, each tested above against the double reference: equal to
-// the bit, on fresh random G-buffers with garbage in the background, at several σ.
+// The chain's two passes per scale (ScaleDescriptorPass) against the reference passes (each
+// tested above against the double reference, none skipping anything): every channel equal to
+// the bit.
+void expectChainEqualsReferencePasses(const VulkanContext& ctx, const ref::GBuffer& gb, float sigma) {
+  DescriptorParams p = testParams();
+  p.sigma = sigma;
+  auto run = buildChain(ctx, gb, p);
+  AR_ASSERT_OK(run);
+  auto o = recordAndRead(ctx, *run);
+  AR_ASSERT_OK(o);
+
+  auto up = test::uploadGBuffer(ctx, gb);
+  AR_ASSERT_OK(up);
+  auto taps = GaussianTaps::create(ctx, sigma);
+  AR_ASSERT_OK(taps);
+  auto smooth = CurvatureSmoothPass::create(ctx, *taps, p);
+  AR_ASSERT_OK(smooth);
+  auto gradient = NormalGradientPass::create(ctx, *taps);
+  AR_ASSERT_OK(gradient);
+  auto fused = FusedCurvednessPass::create(ctx, *taps, p);
+  AR_ASSERT_OK(fused);
+  RenderGraph g(static_cast<uint32_t>(gb.w), static_cast<uint32_t>(gb.h));
+  const GBufferImages gi = up->import(g);
+  const ImageHandle k = (*smooth)->addTo(g, {gi.curvature}).smoothed;
+  const auto f = (*fused)->addTo(g, {(*gradient)->addHorizontalTo(g, {gi.normal}), k});
+  for (ImageHandle h : {k, f.lambda, f.L, f.S}) g.markOutput(h);
+  auto cg = CompiledGraph::compile(ctx, std::move(g), kPoison);
+  AR_ASSERT_OK(cg);
+  AR_ASSERT_OK(ctx.submitAndWait([&](VkCommandBuffer cmd) { (*cg)->record(cmd); }));
+  const std::pair<ImageHandle, const std::vector<float>*> want[] = {{k, &o->k}, {f.lambda, &o->lambda}, {f.L, &o->L}, {f.S, &o->S}};
+  const char* names[] = {"k1s,k2s", "lambda", "L", "S"};
+  for (int i = 0; i < 4; ++i) {
+    auto r = readOutput(**cg, want[i].first);
+    AR_ASSERT_OK(r);
+    ASSERT_EQ(r->size(), want[i].second->size());
+    size_t differ = 0;
+    for (size_t j = 0; j < r->size(); ++j) differ += std::memcmp(&(*r)[j], &(*want[i].second)[j], sizeof(float)) != 0;
+    EXPECT_EQ(differ, 0u) << names[i] << ": values that differ in their bits";
+  }
+}
+
+// On fresh random G-buffers with garbage in the background, at several σ.
 TEST_F(GpuTest, ScaleDescriptorPassEqualsTheReferencePassesBitForBit) {
   for (const Case& c : kCases) {
     const uint32_t seed = test::freshSeed();
     SCOPED_TRACE(test::seedTrace(seed) + ", " + caseTrace(c));
-    const ref::GBuffer gb = freshGBuffer(c.w, c.h, seed, true);
-    DescriptorParams p = testParams();
-    p.sigma = c.sigma;
-    auto run = buildChain(ctx(), gb, p);
-    AR_ASSERT_OK(run);
-    auto o = recordAndRead(ctx(), *run);
-    AR_ASSERT_OK(o);
-
-    auto up = test::uploadGBuffer(ctx(), gb);
-    AR_ASSERT_OK(up);
-    auto taps = GaussianTaps::create(ctx(), c.sigma);
-    AR_ASSERT_OK(taps);
-    auto smooth = CurvatureSmoothPass::create(ctx(), *taps, p);
-    AR_ASSERT_OK(smooth);
-    auto gradient = NormalGradientPass::create(ctx(), *taps);
-    AR_ASSERT_OK(gradient);
-    auto fused = FusedCurvednessPass::create(ctx(), *taps, p);
-    AR_ASSERT_OK(fused);
-    RenderGraph g(static_cast<uint32_t>(c.w), static_cast<uint32_t>(c.h));
-    const GBufferImages gi = up->import(g);
-    const ImageHandle k = (*smooth)->addTo(g, {gi.curvature}).smoothed;
-    const auto f = (*fused)->addTo(g, {(*gradient)->addHorizontalTo(g, {gi.normal}), k});
-    for (ImageHandle h : {k, f.lambda, f.L, f.S}) g.markOutput(h);
-    auto cg = CompiledGraph::compile(ctx(), std::move(g), kPoison);
-    AR_ASSERT_OK(cg);
-    AR_ASSERT_OK(ctx().submitAndWait([&](VkCommandBuffer cmd) { (*cg)->record(cmd); }));
-    const std::pair<ImageHandle, const std::vector<float>*> want[] = {{k, &o->k}, {f.lambda, &o->lambda}, {f.L, &o->L}, {f.S, &o->S}};
-    const char* names[] = {"k1s,k2s", "lambda", "L", "S"};
-    for (int i = 0; i < 4; ++i) {
-      auto r = readOutput(**cg, want[i].first);
-      AR_ASSERT_OK(r);
-      ASSERT_EQ(r->size(), want[i].second->size());
-      size_t differ = 0;
-      for (size_t j = 0; j < r->size(); ++j) differ += std::memcmp(&(*r)[j], &(*want[i].second)[j], sizeof(float)) != 0;
-      EXPECT_EQ(differ, 0u) << names[i] << ": values that differ in their bits";
-    }
+    expectChainEqualsReferencePasses(ctx(), freshGBuffer(c.w, c.h, seed, true), c.sigma);
   }
+}
+
+// A random G-buffer covered only where `covered` holds (background garbage kept).
+ref::GBuffer coveredOnly(const ref::GBuffer& gb, const std::function<bool(int, int)>& covered) {
+  ref::GBuffer out = gb;
+  for (int y = 0; y < gb.h; ++y)
+    for (int x = 0; x < gb.w; ++x)
+      if (!covered(x, y)) out.mask.at(x, y) = 0.0;
+  return out;
+}
+
+// Objects on an empty background: DescriptorH and V skip every window that meets no covered
+// coverage tile (CoverageTilesPass), which must change nothing, to the bit, next to the
+// reference passes that skip nothing: objects in the middle, at the edges and corners of
+// the image, single pixels (one, at x = 71 with R = 9, at the very end of a horizontal block's
+// window, the only covered pixel in it), nothing at all, windows from σ = 0.5 to 6.
+TEST_F(GpuTest, ScaleDescriptorPassSkipsEmptyWindowsExactly) {
+  const uint32_t seed = test::freshSeed();
+  SCOPED_TRACE(test::seedTrace(seed));
+  const int W = 131, H = 77;
+  const ref::GBuffer base = freshGBuffer(W, H, seed, true);
+  const std::pair<const char*, std::function<bool(int, int)>> shapes[] = {
+      {"a disc", [](int x, int y) { return (x - 60) * (x - 60) + (y - 40) * (y - 40) < 15 * 15; }},
+      {"a rectangle at the right edge", [](int x, int y) { return x >= 120 && y >= 20 && y < 29; }},
+      {"single pixels and a corner",
+       [](int x, int y) {
+         return (x == 3 && y == 70) || (x == 77 && y == 5) || (x == 71 && y == 60) || (x == 130 && y == 76) || (x < 2 && y < 2);
+       }},
+      {"rows at the top and the bottom", [](int, int y) { return y == 0 || y > 74; }},
+      {"nothing", [](int, int) { return false; }},
+  };
+  for (const auto& [name, covered] : shapes)
+    for (float sigma : {0.5f, 2.0f, 3.0f, 6.0f}) {  // R = 2, 6, 9, 18: windows that end inside tiles and on their edges
+      SCOPED_TRACE(std::string(name) + ", sigma " + std::to_string(sigma));
+      expectChainEqualsReferencePasses(ctx(), coveredOnly(base, covered), sigma);
+    }
+}
+
+// CoverageTiles against its definition: a tile is covered where m > 0.5 at one of its pixels
+// in either G-buffer image (here the two masks differ, and hold NaN and values near 0.5),
+// on an image whose size is no multiple of the tile; the output poisoned first.
+TEST_F(GpuTest, CoverageTilesMatchTheirDefinition) {
+  const uint32_t seed = test::freshSeed();
+  SCOPED_TRACE(test::seedTrace(seed));
+  const int W = 45, H = 30;
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> pick(0, 99);
+  const float values[] = {0.0f, 0.25f, 0.5f, std::nextafter(0.5f, 1.0f), 1.0f, std::nanf(""), -1.0f};
+  std::vector<float> normal(4 * W * H, 0.0f), curvature(4 * W * H, 0.0f);
+  std::vector<bool> covered(static_cast<size_t>(W * H), false);
+  for (int i = 0; i < W * H; ++i) {
+    // Mostly empty, so that most tiles hang on one pixel or none.
+    const float mn = pick(rng) < 3 ? values[pick(rng) % 7] : 0.0f, mc = pick(rng) < 3 ? values[pick(rng) % 7] : 0.0f;
+    normal[4 * static_cast<size_t>(i) + 3] = mn;
+    curvature[4 * static_cast<size_t>(i) + 3] = mc;
+    covered[static_cast<size_t>(i)] = mn > 0.5f || mc > 0.5f;
+  }
+  auto n = test::uploadFloatImage(ctx(), VK_FORMAT_R32G32B32A32_SFLOAT, W, H, normal);
+  AR_ASSERT_OK(n);
+  auto c = test::uploadFloatImage(ctx(), VK_FORMAT_R32G32B32A32_SFLOAT, W, H, curvature);
+  AR_ASSERT_OK(c);
+  auto pass = CoverageTilesPass::create(ctx());
+  AR_ASSERT_OK(pass);
+  RenderGraph g(W, H);
+  const ImageHandle tiles = (*pass)->addTo(g, c->import(g, "curvature"), n->import(g, "normal"));
+  g.markOutput(tiles);
+  auto cg = CompiledGraph::compile(ctx(), std::move(g), kPoison);
+  AR_ASSERT_OK(cg);
+  AR_ASSERT_OK(ctx().submitAndWait([&](VkCommandBuffer cmd) { (*cg)->record(cmd); }));
+  auto got = readOutput(**cg, tiles);
+  AR_ASSERT_OK(got);
+  const int TW = (W + 7) / 8, TH = (H + 7) / 8;
+  ASSERT_EQ(got->size(), static_cast<size_t>(TW * TH));
+  int coveredTiles = 0;
+  for (int ty = 0; ty < TH; ++ty)
+    for (int tx = 0; tx < TW; ++tx) {
+      bool any = false;
+      for (int y = 8 * ty; y < std::min(H, 8 * ty + 8); ++y)
+        for (int x = 8 * tx; x < std::min(W, 8 * tx + 8); ++x) any = any || covered[static_cast<size_t>(y * W + x)];
+      coveredTiles += any;
+      EXPECT_EQ((*got)[static_cast<size_t>(ty * TW + tx)], any ? 1.0f : 0.0f) << "tile (" << tx << ", " << ty << ")";
+    }
+  EXPECT_GT(coveredTiles, 0);
+  EXPECT_LT(coveredTiles, TW * TH);
 }
 
 // The tolerances are tight enough to see a 10% error in σ and a flipped derivative sign.
@@ -575,6 +665,40 @@ TEST_F(GpuTest, LodBlendMatchesReferenceInEveryMode) {
     auto o = recordAndRead(ctx(), *mapRun);
     AR_ASSERT_OK(o);
     checkLod(*o, gb, p, &map);
+  }
+}
+
+// The same blend on an object on an empty background, where the exact scales' kernels skip
+// the windows that meet no covered tile (poisoned images: nothing the blend reads is left
+// unwritten).
+TEST_F(GpuTest, LodBlendOnAnObjectOnAnEmptyBackground) {
+  const uint32_t seed = test::freshSeed();
+  SCOPED_TRACE(test::seedTrace(seed));
+  const int W = 90, H = 61;
+  const ref::GBuffer gb = coveredOnly(freshGBuffer(W, H, seed, true), [](int x, int y) {
+    return (x - 30) * (x - 30) + (y - 25) * (y - 25) < 14 * 14 || (x > 70 && y > 50);
+  });
+  DescriptorParams p = testParams();
+  p.lod = LodMode::Uniform;
+  p.sigma = 3.0f;
+  auto run = buildChain(ctx(), gb, p);
+  AR_ASSERT_OK(run);
+  {
+    SCOPED_TRACE("uniform");
+    auto o = recordAndRead(ctx(), *run);
+    AR_ASSERT_OK(o);
+    checkLod(*o, gb, p, nullptr);
+  }
+  {
+    SCOPED_TRACE("focus");
+    p.lod = LodMode::Focus;
+    p.focusX = 40.0f;
+    p.focusY = 30.0f;
+    p.focusRadius = 30.0f;
+    AR_ASSERT_OK(run->chain->setParams(p));
+    auto o = recordAndRead(ctx(), *run);
+    AR_ASSERT_OK(o);
+    checkLod(*o, gb, p, nullptr);
   }
 }
 

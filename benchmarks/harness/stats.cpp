@@ -46,9 +46,9 @@ Stage classifyPass(const std::string& name) {
   if (startsWith(name, "GBufferRaster") || startsWith(name, "NormalLevelsRaster")) return Stage::Raster;
   if (startsWith(name, "CurvatureSmooth") || startsWith(name, "NormalGradient") || startsWith(name, "Curvedness") ||
       startsWith(name, "DescriptorCombine") || startsWith(name, "DescriptorH") || startsWith(name, "DescriptorV") ||
-      startsWith(name, "Pyramid"))
+      startsWith(name, "Pyramid") || startsWith(name, "CoverageTiles"))
     return Stage::Descriptor;
-  if (startsWith(name, "LodSigma") || startsWith(name, "LodBlend")) return Stage::Lod;
+  if (startsWith(name, "LodSigma") || startsWith(name, "LodBlend") || startsWith(name, "LodScaleTiles")) return Stage::Lod;
   return Stage::Style;
 }
 
