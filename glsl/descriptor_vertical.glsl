@@ -10,7 +10,8 @@
 // An invocation whose inputs are all zero skips them (the coverage tiles at binding 7,
 // ar_coverage.glsl): DescriptorH's outputs in this block's window come from the G-buffer rows
 // y0 − R .. y0 + 7 + R and, the horizontal blocks computing 8 outputs from 2R + 8 samples, the
-// columns of the block of x widened by R; with no covered tile there they are all +0.
+// columns of the block of x widened by R; with no covered tile there they are all +0. The lean
+// variant also skips a block whose own tile is uncovered (its S is 0 there whatever the sums).
 // With AR_LOD_TILES (the LOD blend on) an invocation whose block lies in a tile that no blend
 // reads at this level returns at once, writing nothing (the tile mask at binding 8).
 #define AR_TAPS_BINDING 2
@@ -58,7 +59,12 @@ void main() {
     grad[o] = vec4(0.0);
   }
   const int bx = x / AR_BLOCK * AR_BLOCK;  // the horizontal block of x (kernels' AR_BLOCK)
-  if (arCoverageMeets(ivec2(bx - AR_RADIUS, y0 - AR_RADIUS), ivec2(bx + AR_BLOCK - 1 + AR_RADIUS, y0 + AR_BLOCK - 1 + AR_RADIUS)))
+  // S alone: the block's own tile decides (S is 0 at every uncovered pixel); every channel:
+  // the window.
+  const bool inputs = AR_ALL_CHANNELS ? arCoverageMeets(ivec2(bx - AR_RADIUS, y0 - AR_RADIUS),
+                                                        ivec2(bx + AR_BLOCK - 1 + AR_RADIUS, y0 + AR_BLOCK - 1 + AR_RADIUS))
+                                      : arTileCovered(ivec2(x, y0));
+  if (inputs)
   for (int i = 0; i < AR_SPAN; ++i) {
     const ivec2 p = ivec2(x, clamp(y0 - AR_RADIUS + i, 0, size.y - 1));
     const vec4 s = imageLoad(uSmoothH, p);

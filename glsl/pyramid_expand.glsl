@@ -7,8 +7,10 @@
 //   k̂* RG32F, λ R32F, L R32F, S RG32F.
 // The kernels (pyramid_expand.comp, pyramid_expand_tiles.comp) include this body; with
 // AR_LOD_TILES (the LOD blend on) a block in a tile that no blend reads at this level returns at
-// once, writing nothing (the tile mask at binding 7; PyramidDescriptorPass also dispatches only
-// the workgroups of the level's lodLevelRegion()).
+// once, writing nothing (the tile mask at binding 8; PyramidDescriptorPass also dispatches only
+// the workgroups of the level's lodLevelRegion()). The lean variant (S alone) skips the level's
+// samples for a block whose tile holds no covered pixel (the coverage tiles at binding 7,
+// ar_coverage.glsl): S is 0 at every uncovered pixel whatever the sums.
 #include "ar_common.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
@@ -29,10 +31,12 @@ layout(push_constant) uniform Push {
   int pad;            // the level's margin: coarse pixel i is stored at i + pad
   int level;          // the LOD level j of this scale (AR_LOD_TILES only)
 } pc;
+layout(set = 0, binding = 7, r32f) uniform readonly image2D uCoverage;
 #ifdef AR_LOD_TILES
-layout(set = 0, binding = 7, r32f) uniform readonly image2D uTiles;
+layout(set = 0, binding = 8, r32f) uniform readonly image2D uTiles;
 #endif
 #include "ar_lod_tiles.glsl"
+#include "ar_coverage.glsl"
 #include "ar_descriptor_store.glsl"
 
 // Quintic Lagrange weights of the samples at offsets −2 .. 3 for a position t ∈ [0, 1)
@@ -81,7 +85,11 @@ void main() {
       f[oy][ox] = vec4(0.0);
       g[oy][ox] = vec4(0.0);
     }
-  for (int j = 0; j < kRows; ++j) {
+  // S alone: a block of an uncovered tile needs no sums (S is 0 at each of its pixels), so it
+  // skips the loop and stores what the zero sums give. (On lavapipe a loop stops for all the
+  // lanes of a vector at once, straight-line code runs masked: the skip is a loop bound.)
+  const int rows = AR_ALL_CHANNELS || arTileCovered(p0) ? kRows : 0;
+  for (int j = 0; j < rows; ++j) {
     vec4 rf[kBX], rg[kBX];
     [[unroll]] for (int ox = 0; ox < kBX; ++ox) {
       rf[ox] = vec4(0.0);

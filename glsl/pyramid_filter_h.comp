@@ -3,7 +3,8 @@
 // (passes/pyramid_taps.hpp, in the tap table) along x of the level's five filter inputs:
 //   uSmoothH   RGBA32F (Σ m·k̂1·g, Σ m·k̂2·g, Σ m·g, 0);
 //   uGradientH RGBA32F (a1 ⊗ g', a1 ⊗ g, a2 ⊗ g', a2 ⊗ g), a_c = m·n_c,
-// blocked as descriptor_horizontal.comp (AR_BLOCK outputs per invocation).
+// blocked as descriptor_horizontal.comp (AR_BLOCK outputs per invocation); a block whose samples
+// are made from no covered G-buffer pixel skips them (all zero: ar_coverage.glsl).
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #define AR_TAPS_BINDING 2
@@ -14,6 +15,12 @@ layout(set = 0, binding = 0, rgba32f) uniform readonly image2D uLevelF;  // (m·
 layout(set = 0, binding = 1, r32f) uniform readonly image2D uLevelG;     // m·n.y
 layout(set = 0, binding = 3, rgba32f) uniform writeonly image2D uSmoothH;
 layout(set = 0, binding = 4, rgba32f) uniform writeonly image2D uGradientH;
+layout(set = 0, binding = 5, r32f) uniform readonly image2D uCoverage;
+layout(push_constant) uniform Push {
+  int level;  // the pyramid level l
+  int pad;    // its margin: coarse pixel i is stored at i + pad
+} pc;
+#include "ar_coverage.glsl"
 
 void main() {
   const ivec2 size = imageSize(uLevelF);
@@ -26,6 +33,7 @@ void main() {
     smooth_[o] = vec3(0.0);
     grad[o] = vec4(0.0);
   }
+  if (arCoverageMeetsLevel(ivec2(x0 - AR_RADIUS, y), ivec2(x0 + AR_BLOCK - 1 + AR_RADIUS, y), pc.level, pc.pad))
   for (int i = 0; i < AR_SPAN; ++i) {
     const ivec2 p = ivec2(clamp(x0 - AR_RADIUS + i, 0, size.x - 1), y);
     const vec4 f = imageLoad(uLevelF, p);

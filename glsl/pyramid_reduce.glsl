@@ -5,7 +5,9 @@
 // the G-buffer extended by clamp-to-edge, reduced — what SPEC's clamped filters see — and not
 // a clamp of the reduced image. The including kernel defines arFetch(q, out vec4 f, out float
 // g): the five filter inputs (m·k̂1, m·k̂2, m, m·n.x) and m·n.y at stored pixel q of the finer
-// level (clamped to it), and binds its two outputs at bindings 2 (RGBA32F) and 3 (R32F).
+// level (clamped to it), and binds its two outputs at bindings 2 (RGBA32F) and 3 (R32F), and
+// the G-buffer's coverage tiles at binding 4: a block made from no covered pixel is all zero
+// and skips its samples (ar_coverage.glsl).
 #ifndef AR_PYRAMID_REDUCE_GLSL
 #define AR_PYRAMID_REDUCE_GLSL
 
@@ -25,8 +27,11 @@ const int kReduceSpan = 2 * kReduceBlock + 3;
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(set = 0, binding = 2, rgba32f) uniform writeonly image2D uLevelF;
 layout(set = 0, binding = 3, r32f) uniform writeonly image2D uLevelG;
+layout(set = 0, binding = 4, r32f) uniform readonly image2D uCoverage;
+#include "ar_coverage.glsl"
 
-void arReduce(ivec2 inSize, int padIn, int padOut) {
+// Makes level `level` (margin padOut) from the finer one (of inSize, margin padIn).
+void arReduce(ivec2 inSize, int padIn, int padOut, int level) {
   const ivec2 o0 = ivec2(gl_GlobalInvocationID.xy) * kReduceBlock;
   const ivec2 outSize = imageSize(uLevelF);
   if (any(greaterThanEqual(o0, outSize))) return;
@@ -39,7 +44,10 @@ void arReduce(ivec2 inSize, int padIn, int padOut) {
       f[oy][ox] = vec4(0.0);
       g[oy][ox] = 0.0;
     }
-  [[unroll]] for (int r = 0; r < kReduceSpan; ++r) {
+  // A block made from no covered pixel runs no row (its sums stay +0, what they would be). On
+  // lavapipe only a loop bound skips work for a whole vector of lanes, so the rows are a loop.
+  const int span = arCoverageMeetsLevel(o0, o0 + kReduceBlock - 1, level, padOut) ? kReduceSpan : 0;
+  for (int r = 0; r < span; ++r) {
     const int y = clamp(first.y + r, 0, inSize.y - 1);
     vec4 fs[kReduceSpan];
     float gs[kReduceSpan];

@@ -23,4 +23,4 @@ void arFetch(ivec2 q, out vec4 f, out float g) {
 
 #include "pyramid_reduce.glsl"
 
-void main() { arReduce(imageSize(uCurvature), 0, pc.padOut); }
+void main() { arReduce(imageSize(uCurvature), 0, pc.padOut, 1); }

@@ -8,6 +8,7 @@ layout(set = 0, binding = 1, r32f) uniform readonly image2D uFinerG;     // m·n
 layout(push_constant) uniform Push {
   int padIn;   // the finer level's margin
   int padOut;  // this level's
+  int level;   // this level's number l (the finer one is l − 1)
 } pc;
 
 void arFetch(ivec2 q, out vec4 f, out float g) {
@@ -17,4 +18,4 @@ void arFetch(ivec2 q, out vec4 f, out float g) {
 
 #include "pyramid_reduce.glsl"
 
-void main() { arReduce(imageSize(uFinerF), pc.padIn, pc.padOut); }
+void main() { arReduce(imageSize(uFinerF), pc.padIn, pc.padOut, pc.level); }

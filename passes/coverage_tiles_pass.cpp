@@ -8,18 +8,18 @@ namespace ar {
 Result<std::unique_ptr<CoverageTilesPass>> CoverageTilesPass::create(const VulkanContext& ctx) {
   std::unique_ptr<CoverageTilesPass> pass(new CoverageTilesPass());
   constexpr VkDescriptorType I = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
-  constexpr VkDescriptorType bindings[] = {I, I, I};
+  constexpr VkDescriptorType bindings[] = {I, I};
   auto k = ComputeKernel::create(ctx, "coverage_tiles.comp", bindings, 0, {});
   if (!k) return k.error();
   pass->kernel_ = std::move(*k);
   return pass;
 }
 
-ImageHandle CoverageTilesPass::addTo(RenderGraph& graph, ImageHandle curvature, ImageHandle normal) {
+ImageHandle CoverageTilesPass::addTo(RenderGraph& graph, ImageHandle curvature) {
   const uint32_t w = (graph.width() + kLodTile - 1) / kLodTile, h = (graph.height() + kLodTile - 1) / kLodTile;
   const ImageHandle tiles = graph.createImage("coverageTiles", {VK_FORMAT_R32_SFLOAT, w, h});
   addComputePass(graph, "CoverageTiles", kernel_,
-                 {KernelBinding::reads(0, curvature), KernelBinding::reads(1, normal), KernelBinding::writes(2, tiles)},
+                 {KernelBinding::reads(0, curvature), KernelBinding::writes(1, tiles)},
                  {tiles});
   return tiles;
 }

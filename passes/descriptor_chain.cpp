@@ -55,11 +55,14 @@ std::vector<float> DescriptorChain::scales() const {
   return s;
 }
 
-Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBufferImages& gbuffer, ImageHandle sigmaMap) {
+Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBufferImages& gbuffer, ImageHandle sigmaMap,
+                                                ImageHandle coverageOverride) {
   if (!gbuffer.normal.valid() || !gbuffer.curvature.valid())
     return makeError(ErrorCode::InvalidArgument, "DescriptorChain::addTo needs the G-buffer's normal and curvature images");
   DescriptorImages out;
-  // σ(p) and, with the blend on, its tile mask first: every exact scale's kernels read it.
+  // The coverage tiles first: every descriptor kernel reads them (glsl/ar_coverage.glsl).
+  const ImageHandle coverage = coverageOverride.valid() ? coverageOverride : coverage_->addTo(graph, gbuffer.curvature);
+  // σ(p) and, with the blend on, its tile mask: every exact scale's kernels read it.
   const LodBlendPass::SigmaInputs sigmaInputs{gbuffer.curvature, sigmaMap};
   auto target = lod_->addTargetSigma(graph, sigmaInputs);
   if (!target) return target.error();
@@ -77,9 +80,8 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
         int& n = need[static_cast<size_t>(lv.pyramid->level() - 1)];
         n = std::max(n, lv.pyramid->margin());
       }
-    pyramid = reduce_->addTo(graph, gbuffer.curvature, gbuffer.normal, requiredPyramidPads(need));
+    pyramid = reduce_->addTo(graph, gbuffer.curvature, gbuffer.normal, requiredPyramidPads(need), coverage);
   }
-  ImageHandle coverage;  // made before the first exact scale, read by all of them
   for (size_t j = 0; j < levels_.size(); ++j) {
     Level& lv = levels_[j];
     DescriptorLevelImages li;
@@ -87,11 +89,10 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
     ScaleChannelImages c;
     if (lv.pyramid) {
       auto o = lv.pyramid->addTo(graph, {gbuffer.curvature, pyramid[static_cast<size_t>(lv.pyramid->level() - 1)],
-                                         out.lodTiles, static_cast<int>(j)});
+                                         out.lodTiles, static_cast<int>(j), coverage});
       if (!o) return o.error();
       c = o->channels;
     } else {
-      if (!coverage.valid()) coverage = coverage_->addTo(graph, gbuffer.curvature, gbuffer.normal);
       auto o = lv.pass->addTo(graph, {gbuffer.curvature, gbuffer.normal, out.lodTiles, static_cast<int>(j), coverage});
       if (!o) return o.error();
       c = o->channels;

@@ -2,7 +2,8 @@
 /// @file descriptor_chain.hpp
 /// The whole Apparent Relief descriptor on the GPU (SPEC.md sections 3-8): for each scale
 /// (one at params.sigma with LodMode::Off, else the M geometric scales σ_j)
-///   CoverageTiles (once, before the first exact scale) → which 8×8 tiles hold covered pixels,
+///   CoverageTiles (once) → which 8×8 tiles hold covered pixels, read by every kernel below
+///     to skip windows made from no covered pixel (the same outputs to the bit),
 ///   DescriptorH → both horizontal filter halves from one read of the G-buffer,
 ///   DescriptorV → k̂*, λ, L, S_j from registers (ScaleDescriptorPass: two passes per scale),
 /// then, with LOD, LodSigma → σ(p) and LodBlend.S → S. With FilterMode::Pyramid a scale of
@@ -77,7 +78,11 @@ public:
   /// Declares every pass in `graph` reading the G-buffer's normal and curvature images (both of
   /// the graph's size). `sigmaMap` (R32F, graph size) is required with LodMode::Map. The
   /// callbacks capture the pass objects: the chain must outlive the compiled graph.
-  Result<DescriptorImages> addTo(RenderGraph& graph, const GBufferImages& gbuffer, ImageHandle sigmaMap = {});
+  /// `coverageOverride`, when given, replaces the chain's own CoverageTiles pass (an R32F
+  /// image of ⌈w/8⌉ × ⌈h/8⌉ tiles, non-zero where a tile may hold a covered pixel): the tests
+  /// pass an all-covered one to run every kernel without skipping and compare to the bit.
+  Result<DescriptorImages> addTo(RenderGraph& graph, const GBufferImages& gbuffer, ImageHandle sigmaMap = {},
+                                 ImageHandle coverageOverride = {});
 
   /// Record-time parameters for the next recordings: α, B, γ, αL, β, ε, and σ(p)'s (uniform σ
   /// with LOD, depth range, focus point and radius, uniform/depth/focus switch). Validates

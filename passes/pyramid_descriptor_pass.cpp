@@ -23,15 +23,15 @@ Result<std::unique_ptr<PyramidDescriptorPass>> PyramidDescriptorPass::create(con
   if (!taps) return taps.error();
   pass->taps_ = std::move(*taps);
   constexpr VkDescriptorType I = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE, U = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER;
-  constexpr VkDescriptorType filterBindings[] = {I, I, U, I, I};
-  constexpr VkDescriptorType expandBindings[] = {I, I, I, I, I, I, I, I};
-  const std::span<const VkDescriptorType> eb(expandBindings, pass->lodTiles_ ? 8 : 7);
+  constexpr VkDescriptorType filterBindings[] = {I, I, U, I, I, I};
+  constexpr VkDescriptorType expandBindings[] = {I, I, I, I, I, I, I, I, I};
+  const std::span<const VkDescriptorType> eb(expandBindings, pass->lodTiles_ ? 9 : 8);
   const char* expandName = pass->lodTiles_ ? "pyramid_expand_tiles.comp" : "pyramid_expand.comp";
   const SpecConstant radius[] = {pass->taps_->radiusConstant()};
   const SpecConstant lvl[] = {SpecConstant{1, static_cast<uint32_t>(level)}};
-  auto h = ComputeKernel::create(ctx, "pyramid_filter_h.comp", filterBindings, 0, radius);
+  auto h = ComputeKernel::create(ctx, "pyramid_filter_h.comp", filterBindings, sizeof(FilterPush), radius);
   if (!h) return h.error();
-  auto v = ComputeKernel::create(ctx, "pyramid_filter_v.comp", filterBindings, 0, radius);
+  auto v = ComputeKernel::create(ctx, "pyramid_filter_v.comp", filterBindings, sizeof(FilterPush), radius);
   if (!v) return v.error();
   auto e = ComputeKernel::create(ctx, expandName, eb, sizeof(ExpandPush), lvl);
   if (!e) return e.error();
@@ -78,9 +78,12 @@ void PyramidDescriptorPass::updateRegions() {
 
 Result<PyramidDescriptorPass::Outputs> PyramidDescriptorPass::addTo(RenderGraph& graph, const Inputs& in) {
   const float s = sigma_;
+  if (!in.coverage.valid())
+    return makeError(ErrorCode::InvalidArgument, scaledName("PyramidH", s) + ": no coverage tiles were given");
   if (lodTiles_ && !in.lodTiles.valid())
     return makeError(ErrorCode::InvalidArgument, scaledName("PyramidExpand", s) + ": the LOD blend is on but no tile mask was given");
   push_.pad = in.level.pad;
+  filterPush_ = {level_, in.level.pad};
   push_.level = in.lodLevel;
   width_ = graph.width();
   height_ = graph.height();
@@ -100,18 +103,18 @@ Result<PyramidDescriptorPass::Outputs> PyramidDescriptorPass::addTo(RenderGraph&
   addComputePass(graph, scaledName("PyramidH", s), horizontal_,
                  {KernelBinding::reads(0, in.level.inputs), KernelBinding::reads(1, in.level.normalY),
                   KernelBinding::uniform(2, taps), KernelBinding::writes(3, out.smoothH),
-                  KernelBinding::writes(4, out.gradientH)},
-                 {out.smoothH, block, 1, lodTiles_ ? &hRegion_ : nullptr});
+                  KernelBinding::writes(4, out.gradientH), KernelBinding::reads(5, in.coverage)},
+                 {out.smoothH, block, 1, lodTiles_ ? &hRegion_ : nullptr}, &filterPush_, sizeof(FilterPush));
   addComputePass(graph, scaledName("PyramidV", s), vertical_,
                  {KernelBinding::reads(0, out.smoothH), KernelBinding::reads(1, out.gradientH),
                   KernelBinding::uniform(2, taps), KernelBinding::writes(3, out.fields),
-                  KernelBinding::writes(4, out.gradients)},
-                 {out.fields, 1, block, lodTiles_ ? &vRegion_ : nullptr});
+                  KernelBinding::writes(4, out.gradients), KernelBinding::reads(5, in.coverage)},
+                 {out.fields, 1, block, lodTiles_ ? &vRegion_ : nullptr}, &filterPush_, sizeof(FilterPush));
   std::vector<KernelBinding> eb = {KernelBinding::reads(0, out.fields),  KernelBinding::reads(1, out.gradients),
                                    KernelBinding::reads(2, in.curvature), KernelBinding::writes(3, c.smoothed),
                                    KernelBinding::writes(4, c.lambda),    KernelBinding::writes(5, c.L),
-                                   KernelBinding::writes(6, c.S)};
-  if (lodTiles_) eb.push_back(KernelBinding::reads(7, in.lodTiles));
+                                   KernelBinding::writes(6, c.S),         KernelBinding::reads(7, in.coverage)};
+  if (lodTiles_) eb.push_back(KernelBinding::reads(8, in.lodTiles));
   addComputePass(graph, scaledName("PyramidExpand", s), expand_, std::move(eb), {c.S, 4, 4, lodTiles_ ? &region_ : nullptr},
                  &push_, sizeof(ExpandPush), {&expandLean_, {c.smoothed, c.lambda, c.L}});
   return out;

@@ -31,6 +31,7 @@ public:
     PyramidLevelImages level;   ///< the pyramid level this scale is filtered at
     ImageHandle lodTiles;       ///< the LOD blend's tile mask; required with the blend on, ignored otherwise
     int lodLevel = 0;           ///< this scale's index j among the blend's levels
+    ImageHandle coverage;       ///< CoverageTilesPass's tiles of the G-buffer; required
   };
   struct Outputs {
     ImageHandle smoothH, gradientH;  ///< RGBA32F, the horizontal halves (level size)
@@ -50,6 +51,9 @@ public:
   /// lodLevelRegion() (recomputed by setParams), as ScaleDescriptorPass does, and PyramidH/V
   /// only the level pixels that region's expansion reads; those pixels of the level's images
   /// stay unwritten. InvalidArgument without a tile mask then.
+  /// PyramidH and V skip the samples of a window made from no covered G-buffer pixel, and the
+  /// lean PyramidExpand (S alone) the blocks of uncovered tiles (glsl/ar_coverage.glsl); the
+  /// outputs are the same to the bit.
   Result<Outputs> addTo(RenderGraph& graph, const Inputs& inputs);
 
   /// Takes γ, αL, β and ε for the next recordings (validated first; nothing changes on failure).
@@ -69,6 +73,10 @@ private:
     int32_t pad;        // the level's margin
     int32_t level;      // the LOD level j (tile mask bit)
   };
+  struct FilterPush {
+    int32_t level;  // the pyramid level l
+    int32_t pad;    // its margin
+  };
   PyramidDescriptorPass() = default;
 
   float sigma_ = 0.0f;
@@ -77,6 +85,7 @@ private:
   ComputeKernel horizontal_, vertical_, expand_;
   ComputeKernel expandLean_;  // stores S only, run when nothing consumes k̂*, λ and L
   ExpandPush push_{};
+  FilterPush filterPush_{};
   void updateRegions();
 
   bool lodTiles_ = false;

@@ -13,7 +13,7 @@ Result<std::unique_ptr<PyramidReducePass>> PyramidReducePass::create(const Vulka
   std::unique_ptr<PyramidReducePass> pass(new PyramidReducePass());
   AR_TRY(pass->setParams(params));
   constexpr VkDescriptorType I = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
-  constexpr VkDescriptorType bindings[] = {I, I, I, I};
+  constexpr VkDescriptorType bindings[] = {I, I, I, I, I};
   auto g = ComputeKernel::create(ctx, "pyramid_reduce_gbuffer.comp", bindings, sizeof(GBufferPush));
   if (!g) return g.error();
   auto l = ComputeKernel::create(ctx, "pyramid_reduce_level.comp", bindings, sizeof(LevelPush));
@@ -30,7 +30,7 @@ Result<void> PyramidReducePass::setParams(const DescriptorParams& params) {
 }
 
 std::vector<PyramidLevelImages> PyramidReducePass::addTo(RenderGraph& graph, ImageHandle curvature, ImageHandle normal,
-                                                         const std::vector<int>& pads) {
+                                                         const std::vector<int>& pads, ImageHandle coverage) {
   std::vector<PyramidLevelImages> out;
   const int levels = std::min(static_cast<int>(pads.size()), kPyramidMaxLevel);
   for (int l = 1; l <= levels; ++l) {
@@ -46,13 +46,14 @@ std::vector<PyramidLevelImages> PyramidReducePass::addTo(RenderGraph& graph, Ima
     const bool first = l == 1;
     const ImageHandle a = first ? curvature : out.back().inputs, b = first ? normal : out.back().normalY;
     const std::vector<KernelBinding> bindings = {KernelBinding::reads(0, a), KernelBinding::reads(1, b),
-                                                 KernelBinding::writes(2, li.inputs), KernelBinding::writes(3, li.normalY)};
+                                                 KernelBinding::writes(2, li.inputs), KernelBinding::writes(3, li.normalY),
+                                                 KernelBinding::reads(4, coverage)};
     if (first) {
       push_.padOut = li.pad;
       addComputePass(graph, scaledName("PyramidReduce", tag), fromGBuffer_, bindings, {li.inputs, kPyramidReduceBlock, kPyramidReduceBlock}, &push_, sizeof(GBufferPush));
     } else {
       LevelPush& lp = levelPush_[static_cast<size_t>(l - 1)];
-      lp = {out.back().pad, li.pad};
+      lp = {out.back().pad, li.pad, l};
       addComputePass(graph, scaledName("PyramidReduce", tag), fromLevel_, bindings, {li.inputs, kPyramidReduceBlock, kPyramidReduceBlock}, &lp, sizeof(LevelPush));
     }
     out.push_back(li);

@@ -46,8 +46,10 @@ public:
   /// level i + 1. Each margin must be at least 2·(the next one) + 2, so that the next level's
   /// margin is made from stored pixels (requiredPyramidPads()). This object must outlive the
   /// compiled graph (its push constants are read at every recording); once per graph.
+  /// `coverage` is CoverageTilesPass's tiles of the G-buffer: a block made from no covered
+  /// pixel is written as zeros without reading its samples (they are all zero).
   std::vector<PyramidLevelImages> addTo(RenderGraph& graph, ImageHandle curvature, ImageHandle normal,
-                                        const std::vector<int>& pads);
+                                        const std::vector<int>& pads, ImageHandle coverage);
 
   /// Takes α and B for the next recordings (validated first; nothing changes on failure).
   Result<void> setParams(const DescriptorParams& params);
@@ -59,6 +61,7 @@ private:
   };
   struct LevelPush {
     int32_t padIn, padOut;
+    int32_t level;  // this level's number
   };
   PyramidReducePass() = default;
 

@@ -457,9 +457,9 @@ TEST_F(CApiTest, PyramidFilterAndTheFirstVersionOfDescriptorParams) {
   ASSERT_EQ(r, AR_SUCCESS) << arGetLastError(c);
   ArDescriptorParams fast = dp;
   fast.filter = AR_FILTER_PYRAMID;
-  // σ = 8 on level 2: PyramidReduce[1], [2], PyramidH, V, Expand instead of CoverageTiles,
-  // DescriptorH, V.
-  EXPECT_EQ(passesOf(fast, &r), exact + 2);
+  // σ = 8 on level 2: PyramidReduce[1], [2], PyramidH, V, Expand instead of DescriptorH, V
+  // (CoverageTiles in both).
+  EXPECT_EQ(passesOf(fast, &r), exact + 3);
   ASSERT_EQ(r, AR_SUCCESS) << arGetLastError(c);
   ArDescriptorParams old = fast;
   old.structSize = static_cast<uint32_t>(offsetof(ArDescriptorParams, filter));
@@ -1101,9 +1101,10 @@ TEST_F(CApiTest, ThousandResizesNeitherExhaustPoolsNorGrowMemory) {
         EXPECT_EQ(cpu.liveCount(), cpuAt100) << "host allocations of Vulkan objects grew";
         EXPECT_EQ(gpuMem.live.load(), gpuAt100) << "device allocations grew";
         const double grown = static_cast<double>(mallinfo2().uordblks) - static_cast<double>(heapAt100);
-        // 1 MiB over 900 resizes catches a leak of ~1 KiB per resize; below that, the driver's
-        // worker threads and the allocator's arenas move the figure by a few hundred KiB.
-        EXPECT_LT(grown, 1024.0 * 1024.0) << "the C heap grew by " << grown << " bytes over 900 resizes";
+        // 2 MiB over 900 resizes catches a leak of ~2.3 KiB per resize; below that, the driver's
+        // worker threads and the allocator's arenas move the figure: 0.30–0.50 MiB in 12 runs
+        // alone or beside another GPU test, once 1.04 MiB under ctest -j2 (2026-12-21).
+        EXPECT_LT(grown, 2.0 * 1024.0 * 1024.0) << "the C heap grew by " << grown << " bytes over 900 resizes";
       }
     }
   }

@@ -481,9 +481,10 @@ TEST_F(GpuTest, ScaleDescriptorPassSkipsEmptyWindowsExactly) {
     }
 }
 
-// CoverageTiles against its definition: a tile is covered where m > 0.5 at one of its pixels
-// in either G-buffer image (here the two masks differ, and hold NaN and values near 0.5),
-// on an image whose size is no multiple of the tile; the output poisoned first.
+// CoverageTiles against its definition: a tile is covered where m > 0.5 at one of its pixels,
+// m read from the curvature image (here the normal image's m differs, so that reading it
+// instead fails; both hold NaN and values next to 0.5), on an image whose size is no
+// multiple of the tile; the output poisoned first.
 TEST_F(GpuTest, CoverageTilesMatchTheirDefinition) {
   const uint32_t seed = test::freshSeed();
   SCOPED_TRACE(test::seedTrace(seed));
@@ -498,7 +499,7 @@ TEST_F(GpuTest, CoverageTilesMatchTheirDefinition) {
     const float mn = pick(rng) < 3 ? values[pick(rng) % 7] : 0.0f, mc = pick(rng) < 3 ? values[pick(rng) % 7] : 0.0f;
     normal[4 * static_cast<size_t>(i) + 3] = mn;
     curvature[4 * static_cast<size_t>(i) + 3] = mc;
-    covered[static_cast<size_t>(i)] = mn > 0.5f || mc > 0.5f;
+    covered[static_cast<size_t>(i)] = mc > 0.5f;
   }
   auto n = test::uploadFloatImage(ctx(), VK_FORMAT_R32G32B32A32_SFLOAT, W, H, normal);
   AR_ASSERT_OK(n);
@@ -507,7 +508,8 @@ TEST_F(GpuTest, CoverageTilesMatchTheirDefinition) {
   auto pass = CoverageTilesPass::create(ctx());
   AR_ASSERT_OK(pass);
   RenderGraph g(W, H);
-  const ImageHandle tiles = (*pass)->addTo(g, c->import(g, "curvature"), n->import(g, "normal"));
+  const ImageHandle tiles = (*pass)->addTo(g, c->import(g, "curvature"));
+  g.markOutput(n->import(g, "normal"));  // uploaded, not read: the pass must not need it
   g.markOutput(tiles);
   auto cg = CompiledGraph::compile(ctx(), std::move(g), kPoison);
   AR_ASSERT_OK(cg);
