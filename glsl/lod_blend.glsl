@@ -45,13 +45,7 @@ vec4 arLevel(int j, ivec2 p) {
   }
 }
 
-void main() {
-  const ivec2 p = ivec2(gl_GlobalInvocationID.xy);
-  if (any(greaterThanEqual(p, imageSize(uOut)))) return;
-  const uint bits = uint(imageLoad(uTiles, p / AR_LOD_TILE).x);
-#ifdef AR_IN_PLACE
-  if (bits == (1u << uint(AR_LEVELS - 1))) return;
-#endif
+void arBlendPixel(ivec2 p, uint bits) {
   const vec2 c = arLodChoice(p);
   const int j = int(c.x);
   float t = c.y;
@@ -61,4 +55,20 @@ void main() {
   if (t < 1.0) v = arLevel(j, p) * (1.0 - t);
   if (t > 0.0) v += arLevel(j + 1, p) * t;
   imageStore(uOut, p, v);
+}
+
+// Each invocation blends a run of AR_BLEND_RUN pixels of one tile row (LodBlendPass dispatches
+// one per run). The run is a loop whose bound says what is skipped: on lavapipe a loop stops
+// for a whole vector of lanes at once, while code after a return still runs, masked.
+#define AR_BLEND_RUN AR_LOD_TILE
+void main() {
+  const ivec2 p0 = ivec2(int(gl_GlobalInvocationID.x) * AR_BLEND_RUN, int(gl_GlobalInvocationID.y));
+  const ivec2 size = imageSize(uOut);
+  if (any(greaterThanEqual(p0, size))) return;
+  const uint bits = uint(imageLoad(uTiles, p0 / AR_LOD_TILE).x);  // the run lies in one tile
+  int run = min(AR_BLEND_RUN, size.x - p0.x);
+#ifdef AR_IN_PLACE
+  if (bits == (1u << uint(AR_LEVELS - 1))) run = 0;
+#endif
+  for (int i = 0; i < run; ++i) arBlendPixel(p0 + ivec2(i, 0), bits);
 }

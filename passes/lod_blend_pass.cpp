@@ -219,7 +219,7 @@ Result<ImageHandle> LodBlendPass::addBlendInPlace(RenderGraph& graph, const std:
   width_ = graph.width();
   height_ = graph.height();
   updateInPlaceRegion();
-  addComputePass(graph, "LodBlend." + name, blendInPlace_, std::move(*bindings), {out, 1, 1, &inPlaceRegion_}, &sigmaPush_,
+  addComputePass(graph, "LodBlend." + name, blendInPlace_, std::move(*bindings), {out, kLodTile, 1, &inPlaceRegion_}, &sigmaPush_,
                  sizeof(SigmaPush));
   return out;
 }
@@ -235,7 +235,7 @@ Result<ImageHandle> LodBlendPass::addBlend(RenderGraph& graph, const std::string
   bindings->push_back(KernelBinding::writes(kBlendOutBinding, out));
   for (uint32_t j = 0; j < kMaxLevels; ++j)  // unused bindings repeat the last level
     bindings->push_back(KernelBinding::reads(kBlendLevelBinding + j, levels[std::min<size_t>(j, levels.size() - 1)]));
-  addComputePass(graph, "LodBlend." + name, *kernel, std::move(*bindings), {out}, &sigmaPush_, sizeof(SigmaPush));
+  addComputePass(graph, "LodBlend." + name, *kernel, std::move(*bindings), {out, kLodTile, 1}, &sigmaPush_, sizeof(SigmaPush));
   return out;
 }
 
