@@ -33,9 +33,10 @@ void main() {
   const int x0 = int(gl_GlobalInvocationID.x) * AR_BLOCK;
   const int y = int(gl_GlobalInvocationID.y);
   if (x0 >= size.x || y >= size.y) return;
+  bool needed = true;
 #ifdef AR_LOD_TILES
   // Vertical outputs at rows y − R .. y + R read this row; they lie in tile column x0 / 8.
-  bool needed = false;
+  needed = false;
   const int tx = x0 / AR_LOD_TILE;
   for (int ty = max(y - AR_RADIUS, 0) / AR_LOD_TILE; ty <= min(y + AR_RADIUS, size.y - 1) / AR_LOD_TILE; ++ty)
     needed = needed || arTileNeedsLevel(ivec2(tx, ty), pc.level);
@@ -46,7 +47,9 @@ void main() {
     smooth_[o] = vec4(0.0);
     grad[o] = vec4(0.0);
   }
-  if (arCoverageMeets(ivec2(x0 - AR_RADIUS, y), ivec2(x0 + AR_BLOCK - 1 + AR_RADIUS, y)))
+  // `needed` again: on lavapipe the lanes that returned above still run the code below, masked,
+  // and only a loop condition stops the loop for them.
+  if (needed && arCoverageMeets(ivec2(x0 - AR_RADIUS, y), ivec2(x0 + AR_BLOCK - 1 + AR_RADIUS, y)))
   for (int i = 0; i < AR_SPAN; ++i) {
     const ivec2 p = ivec2(clamp(x0 - AR_RADIUS + i, 0, size.x - 1), y);
     const vec4 c = imageLoad(uCurvature, p);

@@ -47,8 +47,10 @@ void main() {
   const int x = int(gl_GlobalInvocationID.x);
   const int y0 = int(gl_GlobalInvocationID.y) * AR_BLOCK;
   if (x >= size.x || y0 >= size.y) return;
+  bool needed = true;
 #ifdef AR_LOD_TILES
-  if (!arTileNeedsLevel(ivec2(x, y0) / AR_LOD_TILE, pc.level)) return;
+  needed = arTileNeedsLevel(ivec2(x, y0) / AR_LOD_TILE, pc.level);
+  if (!needed) return;
 #endif
   vec3 smooth_[AR_BLOCK];
   float centre[AR_BLOCK];
@@ -64,7 +66,9 @@ void main() {
   const bool inputs = AR_ALL_CHANNELS ? arCoverageMeets(ivec2(bx - AR_RADIUS, y0 - AR_RADIUS),
                                                         ivec2(bx + AR_BLOCK - 1 + AR_RADIUS, y0 + AR_BLOCK - 1 + AR_RADIUS))
                                       : arTileCovered(ivec2(x, y0));
-  if (inputs)
+  // `needed` again: on lavapipe the lanes that returned above still run the code below, masked,
+  // and only a loop condition stops the loop for them.
+  if (needed && inputs)
   for (int i = 0; i < AR_SPAN; ++i) {
     const ivec2 p = ivec2(x, clamp(y0 - AR_RADIUS + i, 0, size.y - 1));
     const vec4 s = imageLoad(uSmoothH, p);

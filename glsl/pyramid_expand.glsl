@@ -69,8 +69,10 @@ void main() {
   const ivec2 size = imageSize(uS);
   const ivec2 p0 = ivec2(gl_GlobalInvocationID.xy) * ivec2(kBX, kBY);
   if (any(greaterThanEqual(p0, size))) return;
+  bool needed = true;
 #ifdef AR_LOD_TILES
-  if (!arTileNeedsLevel(p0 / AR_LOD_TILE, pc.level)) return;  // a 4 × 4 block lies in one tile
+  needed = arTileNeedsLevel(p0 / AR_LOD_TILE, pc.level);  // a 4 × 4 block lies in one tile
+  if (!needed) return;
 #endif
   const ivec2 coarse = imageSize(uFields);
   const int phaseMask = (1 << AR_LEVEL) - 1;
@@ -88,7 +90,9 @@ void main() {
   // S alone: a block of an uncovered tile needs no sums (S is 0 at each of its pixels), so it
   // skips the loop and stores what the zero sums give. (On lavapipe a loop stops for all the
   // lanes of a vector at once, straight-line code runs masked: the skip is a loop bound.)
-  const int rows = AR_ALL_CHANNELS || arTileCovered(p0) ? kRows : 0;
+  // `needed` again: on lavapipe the lanes that returned above still run the code below, masked,
+  // and only a loop condition stops the loop for them.
+  const int rows = needed && (AR_ALL_CHANNELS || arTileCovered(p0)) ? kRows : 0;
   for (int j = 0; j < rows; ++j) {
     vec4 rf[kBX], rg[kBX];
     [[unroll]] for (int ox = 0; ox < kBX; ++ox) {
