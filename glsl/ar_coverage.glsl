@@ -4,9 +4,11 @@
 //    input in the window is exactly zero (a_c = m·n_c and m·S_α(k) are zero where m ≤ 0.5, and
 //    so is every pyramid level value made from such pixels only), so every sum it would make is
 //    +0, what its accumulators start with;
-//  - a kernel that stores S alone (the lean variants, the in-place blend of S) skips the pixels
-//    of an uncovered tile: S is +0 wherever m ≤ 0.5 (k̂* = 0 there, and combine(0, L) = 0 for
-//    any L).
+//  - a kernel that stores S alone (the lean DescriptorV and PyramidExpand) skips the samples of
+//    a block in an uncovered tile: S is +0 wherever m ≤ 0.5 (k̂* = 0 there, and combine(0, L) = 0
+//    for any L).
+// Every skip is a loop bound: on lavapipe the lanes of a vector that skip still run the code
+// that follows, masked, and only a loop condition stops them (docs/DESCRIPTOR.md).
 // The including kernel declares uCoverage (r32f) first.
 #ifndef AR_COVERAGE_GLSL
 #define AR_COVERAGE_GLSL
