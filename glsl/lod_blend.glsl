@@ -8,7 +8,8 @@
 // levels and of the output), and AR_SIGMA_MAP in the σ-map variants. With AR_IN_PLACE the
 // output is the last level's image itself (read and written): a tile whose mask holds the last
 // level alone already holds the blend (its weight is 1 at every pixel there) and is left as it
-// is; LodBlendPass dispatches only where a lower level is read.
+// is; LodBlendPass dispatches only where a lower level is read. So is an uncovered tile whose
+// mask holds the last level (the coverage tiles at binding 12): there every level's S is 0.
 #include "ar_lod_tiles.glsl"
 #include "lod_sigma.glsl"
 
@@ -28,6 +29,8 @@ layout(set = 0, binding = 10, AR_LEVEL_FORMAT) uniform image2D uOut;  // = the l
 layout(set = 0, binding = 10, AR_LEVEL_FORMAT) uniform writeonly image2D uOut;
 #endif
 layout(set = 0, binding = 11, r32f) uniform readonly image2D uTiles;
+layout(set = 0, binding = 12, r32f) uniform readonly image2D uCoverage;  // CoverageTilesPass
+#include "ar_coverage.glsl"
 
 vec4 arLevel(int j, ivec2 p) {
 #ifdef AR_IN_PLACE
@@ -68,7 +71,11 @@ void main() {
   const uint bits = uint(imageLoad(uTiles, p0 / AR_LOD_TILE).x);  // the run lies in one tile
   int run = min(AR_BLEND_RUN, size.x - p0.x);
 #ifdef AR_IN_PLACE
-  if (bits == (1u << uint(AR_LEVELS - 1))) run = 0;
+  // The last level alone: its S is the blend already. An uncovered tile whose mask holds the last
+  // level: every level's S is 0 there (S is 0 at every uncovered pixel), the last level wrote its
+  // zeros, and the blend of zeros is that +0.
+  const uint last = 1u << uint(AR_LEVELS - 1);
+  if (bits == last || ((bits & last) != 0u && !arTileCovered(p0))) run = 0;
 #endif
   for (int i = 0; i < run; ++i) arBlendPixel(p0 + ivec2(i, 0), bits);
 }

@@ -63,7 +63,7 @@ Result<DescriptorImages> DescriptorChain::addTo(RenderGraph& graph, const GBuffe
   // The coverage tiles first: every descriptor kernel reads them (glsl/ar_coverage.glsl).
   const ImageHandle coverage = coverageOverride.valid() ? coverageOverride : coverage_->addTo(graph, gbuffer.curvature);
   // σ(p) and, with the blend on, its tile mask: every exact scale's kernels read it.
-  const LodBlendPass::SigmaInputs sigmaInputs{gbuffer.curvature, sigmaMap};
+  const LodBlendPass::SigmaInputs sigmaInputs{gbuffer.curvature, sigmaMap, coverage};
   auto target = lod_->addTargetSigma(graph, sigmaInputs);
   if (!target) return target.error();
   out.sigma = *target;

@@ -13,8 +13,9 @@ constexpr VkDescriptorType S = VK_DESCRIPTOR_TYPE_STORAGE_IMAGE;
 // Bindings 0 and 1 of every kernel: the curvature image (depth) and the σ map (glsl/lod_sigma.glsl).
 constexpr VkDescriptorType kSigmaBindings[] = {S, S, S};  // + σ
 constexpr VkDescriptorType kTilesBindings[] = {S, S, S};  // + the tile mask
-constexpr VkDescriptorType kBlendBindings[] = {S, S, S, S, S, S, S, S, S, S, S, S};  // + 8 levels, out, tiles
-constexpr uint32_t kBlendLevelBinding = 2, kBlendOutBinding = 2 + kMaxLevels, kBlendTilesBinding = 3 + kMaxLevels;
+constexpr VkDescriptorType kBlendBindings[] = {S, S, S, S, S, S, S, S, S, S, S, S, S};  // + 8 levels, out, tiles, coverage
+constexpr uint32_t kBlendLevelBinding = 2, kBlendOutBinding = 2 + kMaxLevels, kBlendTilesBinding = 3 + kMaxLevels,
+                   kBlendCoverageBinding = 4 + kMaxLevels;
 }
 
 TexelRect lodLevelRegion(const DescriptorParams& p, int level, uint32_t width, uint32_t height) {
@@ -163,8 +164,12 @@ Result<std::vector<KernelBinding>> LodBlendPass::blendBindings(const std::string
     return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": " + std::to_string(levels) + " levels for " +
                                                      std::to_string(scales_.size()) + " scales");
   if (!tiles.valid()) return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": needs the tile mask");
+  if (!in.coverage.valid()) return makeError(ErrorCode::InvalidArgument, "LodBlend." + name + ": needs the coverage tiles");
   auto b = sigmaBindings(in);
-  if (b) b->push_back(KernelBinding::reads(kBlendTilesBinding, tiles));
+  if (b) {
+    b->push_back(KernelBinding::reads(kBlendTilesBinding, tiles));
+    b->push_back(KernelBinding::reads(kBlendCoverageBinding, in.coverage));
+  }
   return b;
 }
 

@@ -58,6 +58,9 @@ public:
   struct SigmaInputs {
     ImageHandle curvature;  ///< RGBA32F (k1, k2, depth, m): depth for LodMode::Depth
     ImageHandle sigmaMap;   ///< R32F σ values, required for LodMode::Map, ignored otherwise
+    /// CoverageTilesPass's tiles, required by the blends: the in-place blend of S leaves the
+    /// uncovered tiles whose mask holds the last level as they are (every level's S is 0 there).
+    ImageHandle coverage;
   };
 
   /// Validates `params` and fixes the scales (lodScales(params) unless params.lod is Off).

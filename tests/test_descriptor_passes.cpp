@@ -720,8 +720,8 @@ uint32_t blendReadBits(const std::vector<double>& scales, double sigma, double s
 }
 
 // The LOD passes refuse what they cannot declare, with a message naming it, and declare
-// nothing then: a blend without the LOD, with the wrong level count, without the tile mask or
-// of another format, and the map mode without its map.
+// nothing then: a blend without the LOD, with the wrong level count, without the tile mask,
+// without the coverage tiles or of another format, and the map mode without its map.
 TEST_F(GpuTest, LodPassesRefuseInputsTheyCannotDeclare) {
   DescriptorParams p = testParams();
   p.lod = LodMode::Focus;
@@ -729,7 +729,8 @@ TEST_F(GpuTest, LodPassesRefuseInputsTheyCannotDeclare) {
   AR_ASSERT_OK(lod);
   RenderGraph g(16, 16);
   const ImageHandle curvature = g.createImage("curvature", {VK_FORMAT_R32G32B32A32_SFLOAT});
-  const LodBlendPass::SigmaInputs in{curvature, {}};
+  const ImageHandle coverage = g.createImage("coverage", {VK_FORMAT_R32_SFLOAT, 2, 2});
+  const LodBlendPass::SigmaInputs in{curvature, {}, coverage};
   std::vector<ImageHandle> levels;
   for (int j = 0; j < p.scales; ++j) levels.push_back(g.createImage(scaledName("S", float(j + 1)), {VK_FORMAT_R32G32_SFLOAT}));
   auto tiles = (*lod)->addScaleTiles(g, in);
@@ -746,6 +747,9 @@ TEST_F(GpuTest, LodPassesRefuseInputsTheyCannotDeclare) {
   expectRefused((*lod)->addBlend(g, "S", in, ImageHandle{}, levels, VK_FORMAT_R32G32_SFLOAT), "tile mask");
   expectRefused((*lod)->addBlendInPlace(g, "S", in, ImageHandle{}, levels), "tile mask");
   expectRefused((*lod)->addBlend(g, "S", in, *tiles, levels, VK_FORMAT_R16G16_SFLOAT), "RG32F");
+  const LodBlendPass::SigmaInputs noCoverage{curvature, {}, {}};
+  expectRefused((*lod)->addBlend(g, "S", noCoverage, *tiles, levels, VK_FORMAT_R32G32_SFLOAT), "coverage tiles");
+  expectRefused((*lod)->addBlendInPlace(g, "S", noCoverage, *tiles, levels), "coverage tiles");
   EXPECT_EQ(g.passes().size(), passes) << "a refused blend declared a pass";
 
   p.lod = LodMode::Map;
