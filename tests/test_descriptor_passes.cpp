@@ -67,6 +67,7 @@ constexpr double kU = 1.0 / 16777216.0;  // 2^-24
 
 using test::buildChain;
 using test::ChainOutputs;
+using test::ChainRun;
 using test::kPoison;
 using test::readOutput;
 using test::recordAndRead;
@@ -609,6 +610,17 @@ void checkLod(const ChainOutputs& o, const ref::GBuffer& gb, const DescriptorPar
 
 // Uniform, depth and focus on one compiled graph (the mode is a record-time parameter), then
 // the map on its own graph.
+// Takes `p` (the chain's own parameters or a mode its graph can switch to), records once
+// and checks the blend against the reference.
+void setRecordAndCheckLod(const VulkanContext& ctx, ChainRun& run, const ref::GBuffer& gb, const DescriptorParams& p,
+                          const char* mode) {
+  SCOPED_TRACE(mode);
+  AR_ASSERT_OK(run.chain->setParams(p));
+  auto o = recordAndRead(ctx, run);
+  AR_ASSERT_OK(o);
+  checkLod(*o, gb, p, nullptr);
+}
+
 TEST_F(GpuTest, LodBlendMatchesReferenceInEveryMode) {
   const uint32_t seed = test::freshSeed();
   SCOPED_TRACE(test::seedTrace(seed));
@@ -625,35 +637,18 @@ TEST_F(GpuTest, LodBlendMatchesReferenceInEveryMode) {
   p.sigma = 3.0f;  // between σ_1 = 2 and σ_2 = 4
   auto run = buildChain(ctx(), gb, p);
   AR_ASSERT_OK(run);
-  {
-    SCOPED_TRACE("uniform");
-    auto o = recordAndRead(ctx(), *run);
-    AR_ASSERT_OK(o);
-    checkLod(*o, gb, p, nullptr);
-  }
-  {
-    SCOPED_TRACE("depth");
-    p.lod = LodMode::Depth;
-    p.depthNear = static_cast<float>(zmin + 0.2 * (zmax - zmin));
-    p.depthFar = static_cast<float>(zmax - 0.2 * (zmax - zmin));
-    p.sigmaNear = 0.7f;  // below σ_0: clamped
-    p.sigmaFar = 6.0f;
-    AR_ASSERT_OK(run->chain->setParams(p));
-    auto o = recordAndRead(ctx(), *run);
-    AR_ASSERT_OK(o);
-    checkLod(*o, gb, p, nullptr);
-  }
-  {
-    SCOPED_TRACE("focus");
-    p.lod = LodMode::Focus;
-    p.focusX = W / 3.0f;
-    p.focusY = H / 2.0f;
-    p.focusRadius = W / 2.0f;
-    AR_ASSERT_OK(run->chain->setParams(p));
-    auto o = recordAndRead(ctx(), *run);
-    AR_ASSERT_OK(o);
-    checkLod(*o, gb, p, nullptr);
-  }
+  setRecordAndCheckLod(ctx(), *run, gb, p, "uniform");
+  p.lod = LodMode::Depth;
+  p.depthNear = static_cast<float>(zmin + 0.2 * (zmax - zmin));
+  p.depthFar = static_cast<float>(zmax - 0.2 * (zmax - zmin));
+  p.sigmaNear = 0.7f;  // below σ_0: clamped
+  p.sigmaFar = 6.0f;
+  setRecordAndCheckLod(ctx(), *run, gb, p, "depth");
+  p.lod = LodMode::Focus;
+  p.focusX = W / 3.0f;
+  p.focusY = H / 2.0f;
+  p.focusRadius = W / 2.0f;
+  setRecordAndCheckLod(ctx(), *run, gb, p, "focus");
   {
     SCOPED_TRACE("map");
     p.lod = LodMode::Map;
@@ -685,23 +680,12 @@ TEST_F(GpuTest, LodBlendOnAnObjectOnAnEmptyBackground) {
   p.sigma = 3.0f;
   auto run = buildChain(ctx(), gb, p);
   AR_ASSERT_OK(run);
-  {
-    SCOPED_TRACE("uniform");
-    auto o = recordAndRead(ctx(), *run);
-    AR_ASSERT_OK(o);
-    checkLod(*o, gb, p, nullptr);
-  }
-  {
-    SCOPED_TRACE("focus");
-    p.lod = LodMode::Focus;
-    p.focusX = 40.0f;
-    p.focusY = 30.0f;
-    p.focusRadius = 30.0f;
-    AR_ASSERT_OK(run->chain->setParams(p));
-    auto o = recordAndRead(ctx(), *run);
-    AR_ASSERT_OK(o);
-    checkLod(*o, gb, p, nullptr);
-  }
+  setRecordAndCheckLod(ctx(), *run, gb, p, "uniform");
+  p.lod = LodMode::Focus;
+  p.focusX = 40.0f;
+  p.focusY = 30.0f;
+  p.focusRadius = 30.0f;
+  setRecordAndCheckLod(ctx(), *run, gb, p, "focus");
 }
 
 // The levels the blend reads at σ (SPEC section 8, in double): bit j for a non-zero weight on
