@@ -88,10 +88,8 @@ void main() {
       g[oy][ox] = vec4(0.0);
     }
   // S alone: a block of an uncovered tile needs no sums (S is 0 at each of its pixels), so it
-  // skips the loop and stores what the zero sums give. (On lavapipe a loop stops for all the
-  // lanes of a vector at once, straight-line code runs masked: the skip is a loop bound.)
-  // `needed` again: on lavapipe the lanes that returned above still run the code below, masked,
-  // and only a loop condition stops the loop for them.
+  // skips the loop and stores what the zero sums give. `needed` again: on lavapipe the lanes
+  // that returned above still run the code below, masked, and only a loop bound stops them.
   const int rows = needed && (AR_ALL_CHANNELS || arTileCovered(p0)) ? kRows : 0;
   for (int j = 0; j < rows; ++j) {
     vec4 rf[kBX], rg[kBX];

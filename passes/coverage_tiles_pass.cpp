@@ -16,8 +16,8 @@ Result<std::unique_ptr<CoverageTilesPass>> CoverageTilesPass::create(const Vulka
 }
 
 ImageHandle CoverageTilesPass::addTo(RenderGraph& graph, ImageHandle curvature) {
-  const uint32_t w = (graph.width() + kLodTile - 1) / kLodTile, h = (graph.height() + kLodTile - 1) / kLodTile;
-  const ImageHandle tiles = graph.createImage("coverageTiles", {VK_FORMAT_R32_SFLOAT, w, h});
+  const ImageHandle tiles =
+      graph.createImage("coverageTiles", {VK_FORMAT_R32_SFLOAT, lodTileCount(graph.width()), lodTileCount(graph.height())});
   addComputePass(graph, "CoverageTiles", kernel_,
                  {KernelBinding::reads(0, curvature), KernelBinding::writes(1, tiles)},
                  {tiles});

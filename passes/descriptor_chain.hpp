@@ -108,7 +108,7 @@ private:
   DescriptorParams params_{};
   std::vector<Level> levels_;
   std::unique_ptr<LodBlendPass> lod_;
-  std::unique_ptr<CoverageTilesPass> coverage_;  // the exact scales' coverage tiles
+  std::unique_ptr<CoverageTilesPass> coverage_;  // the tiles every filter kernel reads
   std::unique_ptr<PyramidReducePass> reduce_;  ///< with a pyramid scale only
   int pyramidLevels_ = 0;                      ///< the deepest level a scale uses
 };

@@ -186,8 +186,8 @@ Result<ImageHandle> LodBlendPass::addScaleTiles(RenderGraph& graph, const SigmaI
   if (scales_.empty()) return makeError(ErrorCode::InvalidArgument, "LodScaleTiles: the LOD blend is off");
   auto bindings = sigmaBindings(in);
   if (!bindings) return bindings.error();
-  const uint32_t w = (graph.width() + kLodTile - 1) / kLodTile, h = (graph.height() + kLodTile - 1) / kLodTile;
-  const ImageHandle tiles = graph.createImage("lodTiles", {VK_FORMAT_R32_SFLOAT, w, h});
+  const ImageHandle tiles =
+      graph.createImage("lodTiles", {VK_FORMAT_R32_SFLOAT, lodTileCount(graph.width()), lodTileCount(graph.height())});
   bindings->push_back(KernelBinding::writes(2, tiles));
   addComputePass(graph, "LodScaleTiles", tilesKernel_, std::move(*bindings), {tiles}, &sigmaPush_, sizeof(SigmaPush));
   return tiles;

@@ -41,6 +41,8 @@ namespace ar {
 
 /// Edge of the LOD blend's tiles in pixels: the descriptor kernels' block and workgroup edge.
 inline constexpr uint32_t kLodTile = 8;
+/// Tiles along an image edge of `pixels` (the tile images of the LOD mask and the coverage).
+inline constexpr uint32_t lodTileCount(uint32_t pixels) { return (pixels + kLodTile - 1) / kLodTile; }
 
 /// A rectangle of a width × height image that holds every pixel where a blend of `params`
 /// may read level `level` (0-based, scale order), computed on the host from σ(p)'s

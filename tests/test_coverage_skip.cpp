@@ -8,7 +8,6 @@
 
 #include <cmath>
 #include <cstring>
-#include <functional>
 #include <string>
 #include <vector>
 
@@ -66,16 +65,11 @@ Result<std::vector<std::vector<float>>> runChain(const VulkanContext& ctx, const
 ref::GBuffer objectsOnEmptyBackground(uint32_t seed) {
   test::RandomGBufferOptions o;
   o.garbageBackground = true;
-  ref::GBuffer gb = test::contractGBuffer(test::randomGBuffer(150, 97, seed, o), true);
-  const std::function<bool(int, int)> covered = [](int x, int y) {
+  return test::coveredOnly(test::contractGBuffer(test::randomGBuffer(150, 97, seed, o), true), [](int x, int y) {
     return (x - 50) * (x - 50) + (y - 45) * (y - 45) < 16 * 16  // a disc
            || (x >= 138 && y >= 30 && y < 41)                    // a bar at the right edge
            || (x == 71 && y == 90) || (x == 3 && y == 2) || (x == 149 && y == 96) || (x == 100 && y == 10);  // pixels
-  };
-  for (int y = 0; y < gb.h; ++y)
-    for (int x = 0; x < gb.w; ++x)
-      if (!covered(x, y)) gb.mask.at(x, y) = 0.0;
-  return gb;
+  });
 }
 
 void expectSameBits(const VulkanContext& ctx, const ref::GBuffer& gb, const DescriptorParams& p) {

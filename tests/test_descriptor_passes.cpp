@@ -446,15 +446,6 @@ TEST_F(GpuTest, ScaleDescriptorPassEqualsTheReferencePassesBitForBit) {
   }
 }
 
-// A random G-buffer covered only where `covered` holds (background garbage kept).
-ref::GBuffer coveredOnly(const ref::GBuffer& gb, const std::function<bool(int, int)>& covered) {
-  ref::GBuffer out = gb;
-  for (int y = 0; y < gb.h; ++y)
-    for (int x = 0; x < gb.w; ++x)
-      if (!covered(x, y)) out.mask.at(x, y) = 0.0;
-  return out;
-}
-
 // Objects on an empty background: DescriptorH and V skip every window that meets no covered
 // coverage tile (CoverageTilesPass), which must change nothing, to the bit, next to the
 // reference passes that skip nothing: objects in the middle, at the edges and corners of
@@ -478,7 +469,7 @@ TEST_F(GpuTest, ScaleDescriptorPassSkipsEmptyWindowsExactly) {
   for (const auto& [name, covered] : shapes)
     for (float sigma : {0.5f, 2.0f, 3.0f, 6.0f}) {  // R = 2, 6, 9, 18: windows that end inside tiles and on their edges
       SCOPED_TRACE(std::string(name) + ", sigma " + std::to_string(sigma));
-      expectChainEqualsReferencePasses(ctx(), coveredOnly(base, covered), sigma);
+      expectChainEqualsReferencePasses(ctx(), test::coveredOnly(base, covered), sigma);
     }
 }
 
@@ -672,7 +663,7 @@ TEST_F(GpuTest, LodBlendOnAnObjectOnAnEmptyBackground) {
   const uint32_t seed = test::freshSeed();
   SCOPED_TRACE(test::seedTrace(seed));
   const int W = 90, H = 61;
-  const ref::GBuffer gb = coveredOnly(freshGBuffer(W, H, seed, true), [](int x, int y) {
+  const ref::GBuffer gb = test::coveredOnly(freshGBuffer(W, H, seed, true), [](int x, int y) {
     return (x - 30) * (x - 30) + (y - 25) * (y - 25) < 14 * 14 || (x > 70 && y > 50);
   });
   DescriptorParams p = testParams();

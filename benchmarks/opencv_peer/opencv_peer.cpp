@@ -296,12 +296,14 @@ void OpenCvPeer::prepareRows(const PeerGBuffer& in, PeerOutput& out, int y0, int
       sAlphaRow(w, k, m, e, c == 0 ? p0 : p1);
     }
     maskRow(w, m, nx, ny, p2, p3, p4);
-    // The covered columns of this row (p2 > 0 exactly where covered), while it is in cache.
-    int first = 0, end = w;
-    while (first < w && !(p2[first] > 0.0f)) ++first;
-    while (end > first && !(p2[end - 1] > 0.0f)) --end;
-    coveredFirst_[static_cast<size_t>(y)] = first;
-    coveredEnd_[static_cast<size_t>(y)] = end;
+    if (options_.skipBackground) {
+      // The covered columns of this row (p2 > 0 exactly where covered), while it is in cache.
+      int first = 0, end = w;
+      while (first < w && !(p2[first] > 0.0f)) ++first;
+      while (end > first && !(p2[end - 1] > 0.0f)) --end;
+      coveredFirst_[static_cast<size_t>(y)] = first;
+      coveredEnd_[static_cast<size_t>(y)] = end;
+    }
     if (!lod) continue;
 
     // σ(p) (section 8), clamped to the scale range, as (j, t) with

@@ -127,6 +127,14 @@ ref::GBuffer sphereGBuffer(int w, int h, double cx, double cy, double radius, do
   return gb;
 }
 
+ref::GBuffer coveredOnly(const ref::GBuffer& gb, const std::function<bool(int, int)>& covered) {
+  ref::GBuffer out = gb;
+  for (int y = 0; y < gb.h; ++y)
+    for (int x = 0; x < gb.w; ++x)
+      if (!covered(x, y)) out.mask.at(x, y) = 0.0;
+  return out;
+}
+
 ref::GBuffer cylinderGBuffer(int w, int h, double cx, double radius, double depthAxis) {
   ref::GBuffer gb(w, h);
   for (int y = 0; y < h; ++y)

@@ -11,6 +11,7 @@
 ///   const ar::ref::GBuffer gb = ar::test::randomGBuffer(37, 23, seed);
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,10 @@ ref::GBuffer sphereGBuffer(int w, int h, double cx, double cy, double radius, do
 /// column cx, covering every row: n = ((x − cx)/R, 0, sqrt(1 − ...)), k1 = 1/R, k2 = 0,
 /// mask 1 where |x − cx| < R. Its convexity points along +k1, so S ∥ (1, 0).
 ref::GBuffer cylinderGBuffer(int w, int h, double cx, double radius, double depthAxis = 100.0);
+
+/// `gb` covered only where `covered(x, y)` holds: the mask set to 0 elsewhere, every other
+/// channel left as it is (so the new background holds what a covered pixel held: garbage).
+ref::GBuffer coveredOnly(const ref::GBuffer& gb, const std::function<bool(int, int)>& covered);
 
 /// A plane covering the whole image, normal normalize(a, b, 1) (so n.z > 0), zero
 /// curvature, depth linear in (x, y) consistent with the orthographic slope.
