@@ -31,6 +31,7 @@ layout(set = 0, binding = 10, AR_LEVEL_FORMAT) uniform writeonly image2D uOut;
 layout(set = 0, binding = 11, r32f) uniform readonly image2D uTiles;
 layout(set = 0, binding = 12, r32f) uniform readonly image2D uCoverage;  // CoverageTilesPass
 #include "ar_coverage.glsl"
+#include "ar_invocation.glsl"
 
 vec4 arLevel(int j, ivec2 p) {
 #ifdef AR_IN_PLACE
@@ -65,7 +66,8 @@ void arBlendPixel(ivec2 p, uint bits) {
 // for a whole vector of lanes at once, while code after a return still runs, masked.
 #define AR_BLEND_RUN AR_LOD_TILE
 void main() {
-  const ivec2 p0 = ivec2(int(gl_GlobalInvocationID.x) * AR_BLEND_RUN, int(gl_GlobalInvocationID.y));
+  const ivec2 id = arTransposedInvocation();  // ar_invocation.glsl
+  const ivec2 p0 = ivec2(id.x * AR_BLEND_RUN, id.y);
   const ivec2 size = imageSize(uOut);
   if (any(greaterThanEqual(p0, size))) return;
   const uint bits = uint(imageLoad(uTiles, p0 / AR_LOD_TILE).x);  // the run lies in one tile

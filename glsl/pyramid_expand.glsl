@@ -38,6 +38,7 @@ layout(set = 0, binding = 8, r32f) uniform readonly image2D uTiles;
 #include "ar_lod_tiles.glsl"
 #include "ar_coverage.glsl"
 #include "ar_descriptor_store.glsl"
+#include "ar_invocation.glsl"
 
 // Quintic Lagrange weights of the samples at offsets −2 .. 3 for a position t ∈ [0, 1)
 // (pyramidInterpolationWeights()).
@@ -67,7 +68,7 @@ void arFinish(ivec2 p, vec4 fields, vec4 grad) {
 
 void main() {
   const ivec2 size = imageSize(uS);
-  const ivec2 p0 = ivec2(gl_GlobalInvocationID.xy) * ivec2(kBX, kBY);
+  const ivec2 p0 = arTransposedInvocation() * ivec2(kBX, kBY);  // ar_invocation.glsl
   if (any(greaterThanEqual(p0, size))) return;
   bool needed = true;
 #ifdef AR_LOD_TILES

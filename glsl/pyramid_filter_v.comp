@@ -22,11 +22,13 @@ layout(push_constant) uniform Push {
   int pad;    // its margin: coarse pixel i is stored at i + pad
 } pc;
 #include "ar_coverage.glsl"
+#include "ar_invocation.glsl"
 
 void main() {
   const ivec2 size = imageSize(uSmoothH);
-  const int x = int(gl_GlobalInvocationID.x);
-  const int y0 = int(gl_GlobalInvocationID.y) * AR_BLOCK;
+  const ivec2 id = arTransposedInvocation();  // ar_invocation.glsl
+  const int x = id.x;
+  const int y0 = id.y * AR_BLOCK;
   if (x >= size.x || y0 >= size.y) return;
   vec3 smooth_[AR_BLOCK];
   vec4 grad[AR_BLOCK];

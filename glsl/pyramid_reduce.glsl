@@ -29,10 +29,11 @@ layout(set = 0, binding = 2, rgba32f) uniform writeonly image2D uLevelF;
 layout(set = 0, binding = 3, r32f) uniform writeonly image2D uLevelG;
 layout(set = 0, binding = 4, r32f) uniform readonly image2D uCoverage;
 #include "ar_coverage.glsl"
+#include "ar_invocation.glsl"
 
 // Makes level `level` (margin padOut) from the finer one (of inSize, margin padIn).
 void arReduce(ivec2 inSize, int padIn, int padOut, int level) {
-  const ivec2 o0 = ivec2(gl_GlobalInvocationID.xy) * kReduceBlock;
+  const ivec2 o0 = arTransposedInvocation() * kReduceBlock;  // ar_invocation.glsl
   const ivec2 outSize = imageSize(uLevelF);
   if (any(greaterThanEqual(o0, outSize))) return;
   const ivec2 first = 2 * (o0 - padOut) + padIn - 2;  // the finer stored pixel of tap (0, 0) of output o0

@@ -1,0 +1,21 @@
+// Which block of outputs an invocation of a square workgroup computes.
+//
+// arTransposedInvocation() is gl_GlobalInvocationID.xy with the invocation's place in its
+// workgroup transposed: the workgroup covers the same outputs, its invocation (i, j) taking
+// those gl_GlobalInvocationID gives invocation (j, i). Lavapipe runs invocations i = 0..7 of a
+// row as one 8-lane vector and executes its image stores lane by lane; with the lanes on
+// adjacent blocks along x a store instruction writes neighbouring texels, which measured up to
+// twice as slow as with the lanes on blocks of different rows (1080p, minima of 11 frames:
+// PyramidV's stores alone 4.0 → 1.8 ms at level 2, the pass 10.7 → 6.0 ms at level 1; the
+// reductions, expansions and LOD blends 10–25% faster). On a GPU a 32-lane warp then covers
+// 4 blocks × 8 rows instead of 8 × 4: for the RGBA32F, RG32F and block-strided texels of the
+// kernels that use it about the same number of 32-byte sectors per instruction.
+// The including kernel declares local_size_x = local_size_y.
+#ifndef AR_INVOCATION_GLSL
+#define AR_INVOCATION_GLSL
+
+ivec2 arTransposedInvocation() {
+  return ivec2(gl_WorkGroupID.xy * gl_WorkGroupSize.xy + gl_LocalInvocationID.yx);
+}
+
+#endif
