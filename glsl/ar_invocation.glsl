@@ -10,12 +10,15 @@
 // reductions, expansions and LOD blends 10–25% faster). On a GPU a 32-lane warp then covers
 // 4 blocks × 8 rows instead of 8 × 4: for the RGBA32F, RG32F and block-strided texels of the
 // kernels that use it about the same number of 32-byte sectors per instruction.
-// The including kernel declares local_size_x = local_size_y.
+// It declares the 8 × 8 workgroup it assumes (a kernel declaring another size fails to compile;
+// gl_WorkGroupSize read before a kernel's own declaration would be 1 × 1).
 #ifndef AR_INVOCATION_GLSL
 #define AR_INVOCATION_GLSL
 
+layout(local_size_x = 8, local_size_y = 8) in;
+
 ivec2 arTransposedInvocation() {
-  return ivec2(gl_WorkGroupID.xy * gl_WorkGroupSize.xy + gl_LocalInvocationID.yx);
+  return ivec2(gl_WorkGroupID.xy * 8u + gl_LocalInvocationID.yx);
 }
 
 #endif

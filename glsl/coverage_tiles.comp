@@ -8,13 +8,14 @@
 #extension GL_GOOGLE_include_directive : require
 #include "ar_common.glsl"
 #include "ar_lod_tiles.glsl"
+#include "ar_invocation.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(set = 0, binding = 0, rgba32f) uniform readonly image2D uCurvature;
 layout(set = 0, binding = 1, r32f) uniform writeonly image2D uCoverage;
 
 void main() {
-  const ivec2 tile = ivec2(gl_GlobalInvocationID.xy);
+  const ivec2 tile = arTransposedInvocation();  // ar_invocation.glsl
   if (any(greaterThanEqual(tile, imageSize(uCoverage)))) return;
   const ivec2 first = tile * AR_LOD_TILE, end = min(first + AR_LOD_TILE, imageSize(uCurvature));
   bool covered = false;

@@ -23,6 +23,7 @@ layout(set = 0, binding = 6, r32f) uniform readonly image2D uTiles;
 #endif
 #include "ar_lod_tiles.glsl"
 #include "ar_coverage.glsl"
+#include "ar_invocation.glsl"
 layout(push_constant) uniform Push {
   float kOverAlpha;
   int level;  // the LOD level j of this scale (AR_LOD_TILES only)
@@ -30,8 +31,9 @@ layout(push_constant) uniform Push {
 
 void main() {
   const ivec2 size = imageSize(uCurvature);
-  const int x0 = int(gl_GlobalInvocationID.x) * AR_BLOCK;
-  const int y = int(gl_GlobalInvocationID.y);
+  const ivec2 id = arTransposedInvocation();  // ar_invocation.glsl
+  const int x0 = id.x * AR_BLOCK;
+  const int y = id.y;
   if (x0 >= size.x || y >= size.y) return;
   bool needed = true;
 #ifdef AR_LOD_TILES

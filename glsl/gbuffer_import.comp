@@ -4,6 +4,8 @@
 // exactly 0 in every channel, m becomes exactly 0 or 1, and 16-bit normals are renormalized
 // (half precision leaves |n| up to ~1e-3 off unit length). 32-bit values pass unchanged,
 // so a host G-buffer written with ar_gbuffer.glsl gives the module's own raster bit for bit.
+#extension GL_GOOGLE_include_directive : require
+#include "ar_invocation.glsl"
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(set = 0, binding = 0) uniform sampler2D hostNormal;
 layout(set = 0, binding = 1) uniform sampler2D hostCurvature;
@@ -11,7 +13,7 @@ layout(set = 0, binding = 2, rgba32f) writeonly uniform image2D outNormal;
 layout(set = 0, binding = 3, rgba32f) writeonly uniform image2D outCurvature;
 layout(push_constant) uniform Push { ivec2 size; uint renormalize; uint pad; } pc;
 void main() {
-  ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+  ivec2 p = arTransposedInvocation();  // ar_invocation.glsl
   if (p.x >= pc.size.x || p.y >= pc.size.y) return;
   vec4 n = texelFetch(hostNormal, p, 0);
   vec4 k = texelFetch(hostCurvature, p, 0);

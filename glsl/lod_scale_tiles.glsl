@@ -10,6 +10,7 @@
 // a tile on a level's border); in uniform mode the host's choice; depth and map per pixel.
 #include "ar_lod_tiles.glsl"
 #include "lod_sigma.glsl"
+#include "ar_invocation.glsl"
 
 layout(local_size_x = 8, local_size_y = 8) in;
 layout(set = 0, binding = 2, r32f) uniform writeonly image2D uTiles;
@@ -24,7 +25,7 @@ uint arReadBits(vec2 lo, vec2 hi) {
 }
 
 void arScaleTiles() {
-  const ivec2 tile = ivec2(gl_GlobalInvocationID.xy);
+  const ivec2 tile = arTransposedInvocation();  // ar_invocation.glsl
   if (any(greaterThanEqual(tile, imageSize(uTiles)))) return;
   const ivec2 size = imageSize(uCurvature);
   const ivec2 first = tile * AR_LOD_TILE, last = min(first + AR_LOD_TILE - 1, size - 1);

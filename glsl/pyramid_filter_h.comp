@@ -21,11 +21,13 @@ layout(push_constant) uniform Push {
   int pad;    // its margin: coarse pixel i is stored at i + pad
 } pc;
 #include "ar_coverage.glsl"
+#include "ar_invocation.glsl"
 
 void main() {
   const ivec2 size = imageSize(uLevelF);
-  const int x0 = int(gl_GlobalInvocationID.x) * AR_BLOCK;
-  const int y = int(gl_GlobalInvocationID.y);
+  const ivec2 id = arTransposedInvocation();  // ar_invocation.glsl
+  const int x0 = id.x * AR_BLOCK;
+  const int y = id.y;
   if (x0 >= size.x || y >= size.y) return;
   vec3 smooth_[AR_BLOCK];
   vec4 grad[AR_BLOCK];

@@ -7,6 +7,7 @@
 // Levels 0..N are bindings 1..N+1; the host binds level N to the unused bindings up to 17.
 layout(local_size_x = 8, local_size_y = 8) in;
 #include "ar_style.glsl"
+#include "ar_invocation.glsl"
 layout(constant_id = 0) const int LEVELS = 6;  // N, the base-coat level (1..16)
 layout(set = 0, binding = 0, r32f) uniform readonly image2D relief;
 layout(set = 0, binding = 1, rgba32f) uniform readonly image2D level0;
@@ -52,7 +53,7 @@ vec4 loadLevel(int i, ivec2 p) {
 }
 
 void main() {
-  const ivec2 p = ivec2(gl_GlobalInvocationID.xy);
+  const ivec2 p = arTransposedInvocation();  // ar_invocation.glsl
   if (any(greaterThanEqual(p, imageSize(outColor)))) return;
   const vec4 n0 = loadLevel(0, p);
   vec3 c = pc.background.rgb;
