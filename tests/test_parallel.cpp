@@ -3,9 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <stdexcept>
 #include <utility>
 #include <vector>
 
@@ -96,6 +98,42 @@ TEST(ParallelCompact, KeepsTheOrderForAnyThreadCount) {
     out.resize(kept);
     EXPECT_EQ(out, expected) << threads << " threads";
   }
+}
+
+// parallelFor hands out chunks to whichever thread is free: every index must be visited
+// exactly once, in chunks that are contiguous and inside [0, n), for any n and thread count
+// (fewer items than threads, one chunk, many chunks, a remainder); parallelSort's merge
+// pieces (a few items) must still spread over the threads.
+TEST(ParallelFor, VisitsEveryIndexOnceInContiguousChunks) {
+  for (size_t n : {size_t{1}, size_t{3}, size_t{7}, size_t{1023}, size_t{1025}, size_t{100003}, size_t{1} << 20}) {
+    for (unsigned threads = 1; threads <= 5; ++threads) {
+      std::vector<std::atomic<uint32_t>> seen(n);
+      std::atomic<size_t> longest{0}, bad{0};
+      ar::detail::parallelFor(n, threads, [&](size_t b, size_t e) {
+        if (!(b < e && e <= n)) ++bad;
+        for (size_t m = longest.load(); e - b > m && !longest.compare_exchange_weak(m, e - b);) {
+        }
+        for (size_t i = b; i < e; ++i) ++seen[i];
+      });
+      size_t wrong = 0;
+      for (size_t i = 0; i < n; ++i) wrong += seen[i].load() != 1;
+      EXPECT_EQ(bad.load(), 0u) << n << " items, " << threads << " threads";
+      EXPECT_EQ(wrong, 0u) << n << " items, " << threads << " threads";
+      // No chunk larger than a thread's share: the work can spread over every thread.
+      EXPECT_LE(longest.load(), (n + threads - 1) / threads) << n << " items, " << threads << " threads";
+    }
+  }
+  bool called = false;
+  ar::detail::parallelFor(0, 4, [&](size_t, size_t) { called = true; });
+  EXPECT_FALSE(called);
+}
+
+TEST(ParallelFor, RethrowsWhatABodyThrows) {
+  EXPECT_THROW(ar::detail::parallelFor(size_t{1} << 16, 3,
+                                       [](size_t b, size_t e) {
+                                         if (b <= 40000 && 40000 < e) throw std::runtime_error("item 40000");
+                                       }),
+               std::runtime_error);
 }
 
 } // namespace

@@ -67,7 +67,8 @@ Neighbourhoods findNeighbourhoods(const WeldedMesh& w, const std::vector<double>
   std::vector<std::vector<uint32_t>> lists(nv);
   std::vector<std::vector<uint32_t>> ends(nv);
   unsigned threads = detail::resolveThreadCount(0, nv, 256);
-  detail::parallelFor(nv, threads, [&](size_t begin, size_t end) {
+  // parallelRanges: one distance array per thread, not per chunk.
+  detail::parallelRanges(nv, threads, [&](unsigned, size_t begin, size_t end) {
     std::vector<double> best(nv, -1.0);
     std::vector<uint32_t> touched;
     std::vector<std::pair<double, uint32_t>> heap, done;

@@ -336,8 +336,8 @@ WeldedCurvatures estimateJetCurvatures(const WeldedMesh& w, unsigned threads) {
   WeldedCurvatures out = estimateCurvatures(w, threads);  // fallback values and the areas
   const size_t nv = w.vertexCount();
   unsigned tv = detail::resolveThreadCount(threads, nv);
-  detail::parallelFor(nv, tv, [&](size_t begin, size_t end) {
-    JetFitter fitter(w);
+  detail::parallelRanges(nv, tv, [&](unsigned, size_t begin, size_t end) {
+    JetFitter fitter(w);  // its stamps are the size of the mesh: one per thread
     JetFit j;
     for (size_t v = begin; v < end; ++v) {
       if (!fitter.fit(uint32_t(v), j)) continue;
@@ -386,8 +386,8 @@ detail::ScratchVector<glm::dvec3> estimateJetNormals(const WeldedMesh& w, unsign
   detail::ScratchVector<glm::dvec3> out = w.normals;
   const size_t nv = w.vertexCount();
   unsigned tv = detail::resolveThreadCount(threads, nv);
-  detail::parallelFor(nv, tv, [&](size_t begin, size_t end) {
-    JetFitter fitter(w);
+  detail::parallelRanges(nv, tv, [&](unsigned, size_t begin, size_t end) {
+    JetFitter fitter(w);  // its stamps are the size of the mesh: one per thread
     JetFit j;
     for (size_t v = begin; v < end; ++v) {
       if (!fitter.fit(uint32_t(v), j)) continue;

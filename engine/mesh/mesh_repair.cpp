@@ -75,12 +75,14 @@ struct TopologyCounts {
 
 TopologyCounts countTopologyDefects(std::span<const uint32_t> tris, const CornerIndex& around, unsigned threads) {
   const size_t vertexCount = around.offsets.size() - 1;
-  // Each vertex on its own: counts per range, summed.
+  // Each vertex on its own: counts per thread, summed.
   const unsigned tn = detail::resolveThreadCount(threads, vertexCount, 4096);
   std::vector<TopologyCounts> counts(tn);
-  detail::parallelRanges(vertexCount, tn, [&](unsigned t, size_t vb, size_t ve) {
-    std::vector<uint32_t> parent;
-    std::vector<std::pair<uint32_t, uint32_t>> others;
+  std::vector<std::vector<uint32_t>> parents(tn);
+  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> othersOf(tn);
+  detail::parallelChunks(vertexCount, tn, [&](unsigned t, size_t vb, size_t ve) {
+    std::vector<uint32_t>& parent = parents[t];
+    std::vector<std::pair<uint32_t, uint32_t>>& others = othersOf[t];
     TopologyCounts c;
     for (size_t v = vb; v < ve; ++v) {
       const uint32_t b = around.offsets[v], e = around.offsets[v + 1];
@@ -119,7 +121,9 @@ TopologyCounts countTopologyDefects(std::span<const uint32_t> tris, const Corner
       for (uint32_t i = 0; i < e - b; ++i) roots += find(i) == i;
       c.nonManifoldVertices += roots > 1;
     }
-    counts[t] = c;
+    counts[t].nonManifoldVertices += c.nonManifoldVertices;  // a thread takes several chunks
+    counts[t].boundaryEdges += c.boundaryEdges;
+    counts[t].nonManifoldEdges += c.nonManifoldEdges;
   });
   TopologyCounts total;
   for (const TopologyCounts& c : counts) {

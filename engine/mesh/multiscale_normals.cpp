@@ -42,7 +42,8 @@ Result<void> computeMultiScaleNormals(Mesh& mesh, int levels, unsigned threads) 
     double s = 0.4 * double(mesh.featureSize);
     for (int level = 1; level <= levels; ++level, s *= std::sqrt(2.0)) {
       const double inv2 = 1.0 / (s * s), reach2 = 6.25 * s * s;  // (2.5 s)²
-      detail::parallelFor(nv, tc, [&](size_t begin, size_t end) {
+      // parallelRanges: one stamp array per thread, not per chunk.
+      detail::parallelRanges(nv, tc, [&](unsigned, size_t begin, size_t end) {
         std::vector<uint32_t> stamp(nv, UINT32_MAX), queue;
         for (size_t p = begin; p < end; ++p) {
           const glm::dvec3 pp = w.positions[p], np = w.normals[p];

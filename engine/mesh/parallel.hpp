@@ -5,6 +5,7 @@
 /// range, so results never depend on the thread count or on scheduling.
 
 #include <algorithm>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -113,12 +114,40 @@ void parallelRanges(size_t n, unsigned threads, Body&& body) {
     if (e) std::rethrow_exception(e);
 }
 
-/// Calls `body(begin, end)` on `threads` disjoint contiguous sub-ranges covering [0, n)
-/// (parallelRanges() without the range index; nothing for n = 0).
+/// Calls `body(t, begin, end)` on disjoint contiguous chunks covering [0, n) (nothing for
+/// n = 0), from `threads` threads that each take the next chunk when done with one, so that
+/// a thread slowed by its data (first-touch faults, cache misses) or by its core does not
+/// leave the others waiting at the end. t (0..threads−1) names the calling thread, for
+/// per-thread scratch or partial results whose total does not depend on which chunks a
+/// thread got (integer counts); a body called several times per thread must add to them.
+/// Where range t's results must come in order t, use parallelRanges().
+template <typename Body>
+void parallelChunks(size_t n, unsigned threads, Body&& body) {
+  if (n == 0) return;
+  threads = std::max(1u, threads);
+  if (threads == 1) {
+    body(0u, size_t{0}, n);
+    return;
+  }
+  // About 64 chunks per thread, of at least 1024 items (or n / threads where that is fewer,
+  // so that a few large items, parallelSort's merge pieces, still spread over the threads):
+  // the shared counter is touched a few hundred times per call, and the last chunk to
+  // finish is a small part of the range.
+  constexpr size_t kChunksPerThread = 64, kMinChunk = 1024;
+  const size_t chunk = std::max(std::min(kMinChunk, (n + threads - 1) / threads), n / (size_t{threads} * kChunksPerThread));
+  std::atomic<size_t> next{0};
+  parallelRanges(threads, threads, [&](unsigned t, size_t, size_t) {
+    for (size_t b = next.fetch_add(chunk, std::memory_order_relaxed); b < n; b = next.fetch_add(chunk, std::memory_order_relaxed))
+      body(t, b, std::min(n, b + chunk));
+  });
+}
+
+/// parallelChunks() for per-item bodies: `body(begin, end)`. A body with per-call setup
+/// (scratch the size of the input) belongs in parallelRanges(), which calls it once per
+/// thread, or in parallelChunks() with the scratch kept per thread.
 template <typename Body>
 void parallelFor(size_t n, unsigned threads, Body&& body) {
-  if (n == 0) return;
-  parallelRanges(n, threads, [&](unsigned, size_t begin, size_t end) { body(begin, end); });
+  parallelChunks(n, threads, [&](unsigned, size_t begin, size_t end) { body(begin, end); });
 }
 
 /// Stable parallel compaction: `keep(i)` for every i in [0, n) (once each, in parallel),
