@@ -57,6 +57,10 @@ CornerIndex cornerIndex(std::span<const uint32_t> tris, size_t vertexCount, unsi
     }
   }
   ci.offsets[vertexCount] = at;
+  // The scatter below first-touches `corners` at random, its faults landing unevenly on the
+  // threads (17 against 181 ms for the two halves at 2.2M vertices); touched in order first,
+  // in chunks, the faults spread evenly and the scatter finds its pages.
+  detail::parallelFor(tris.size(), tn, [&](size_t b, size_t e) { std::fill(ci.corners.begin() + b, ci.corners.begin() + e, 0u); });
   detail::parallelRanges(tris.size(), tn, [&](unsigned t, size_t b, size_t e) {
     std::vector<uint32_t>& fill = count[t];
     for (size_t c = b; c < e; ++c) ci.corners[fill[tris[c]]++] = uint32_t(c);
@@ -80,7 +84,7 @@ TopologyCounts countTopologyDefects(std::span<const uint32_t> tris, const Corner
   std::vector<TopologyCounts> counts(tn);
   std::vector<std::vector<uint32_t>> parents(tn);
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> othersOf(tn);
-  detail::parallelChunks(vertexCount, tn, [&](unsigned t, size_t vb, size_t ve) {
+  detail::parallelChunks(vertexCount, tn, [&](unsigned t, size_t, size_t vb, size_t ve) {
     std::vector<uint32_t>& parent = parents[t];
     std::vector<std::pair<uint32_t, uint32_t>>& others = othersOf[t];
     TopologyCounts c;
@@ -249,8 +253,9 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
       if (table[h].key == UINT64_MAX) return nullptr;
     }
   };
-  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> partners(tn);  // (i, j < i) per range
-  detail::parallelRanges(n, tn, [&](unsigned t, size_t b, size_t e) {
+  // (i, j < i) per chunk of vertices: chunks in index order, each in index order.
+  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> partners(detail::chunkPlan(n, tn).count());
+  detail::parallelChunks(n, tn, [&](unsigned, size_t t, size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
       if (keyOf[i] == UINT64_MAX) continue;
       glm::dvec3 q = scaled(positions[i]);
@@ -274,7 +279,7 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
           }
     }
   });
-  for (const auto& part : partners)  // ranges in index order, each in index order
+  for (const auto& part : partners)  // chunks in index order, each in index order
     for (size_t k = 0; k < part.size();) {
       const uint32_t i = part[k].first;
       uint32_t best = UINT32_MAX;
@@ -443,8 +448,8 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
     const CornerIndex groups = cornerIndex(lowest, n + 1, options.threads);
     std::vector<uint8_t> drop(faceCount, 0);
     const unsigned tg = detail::resolveThreadCount(options.threads, n, 4096);
-    std::vector<uint32_t> duplicateParts(tg, 0);
-    detail::parallelRanges(n, tg, [&](unsigned t, size_t vb, size_t ve) {
+    std::vector<uint32_t> duplicateParts(tg, 0);  // per thread, summed
+    detail::parallelChunks(n, tg, [&](unsigned t, size_t, size_t vb, size_t ve) {
       std::vector<std::pair<uint64_t, uint32_t>> group;  // ((v1, v2), face)
       for (size_t v = vb; v < ve; ++v) {
         const uint32_t b = groups.offsets[v], e = groups.offsets[v + 1];
@@ -645,12 +650,13 @@ Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh, unsigned threads) {
     CornerIndex around = cornerIndex(w.triangles, m, threads);
     w.cornerOffsets = std::move(around.offsets);
     w.corners = std::move(around.corners);
-    // Vertex adjacency from the corners: each range of vertices lists its neighbours on its
+    // Vertex adjacency from the corners: each chunk of vertices lists its neighbours on its
     // own, then the lists are laid end to end.
-    std::vector<std::vector<uint32_t>> lists(tm);
+    const detail::ChunkPlan listChunks = detail::chunkPlan(m, tm);
+    std::vector<std::vector<uint32_t>> lists(listChunks.count());  // per chunk of vertices
     w.neighbourOffsets.resize(m + 1);
     w.neighbourOffsets[0] = 0;
-    detail::parallelRanges(m, tm, [&](unsigned t, size_t b, size_t e) {
+    detail::parallelChunks(m, tm, [&](unsigned, size_t t, size_t b, size_t e) {
       std::vector<uint32_t> nb;
       for (size_t i = b; i < e; ++i) {
         nb.clear();
@@ -667,8 +673,9 @@ Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh, unsigned threads) {
     });
     for (size_t i = 0; i < m; ++i) w.neighbourOffsets[i + 1] += w.neighbourOffsets[i];
     w.neighbours.resize(w.neighbourOffsets[m]);
-    detail::parallelRanges(m, tm, [&](unsigned t, size_t b, size_t) {
-      std::copy(lists[t].begin(), lists[t].end(), w.neighbours.begin() + w.neighbourOffsets[b]);
+    detail::parallelFor(listChunks.count(), tm, [&](size_t kb, size_t ke) {
+      for (size_t k = kb; k < ke; ++k)
+        std::copy(lists[k].begin(), lists[k].end(), w.neighbours.begin() + w.neighbourOffsets[listChunks.begin(k)]);
     });
     return w;
   } catch (const std::bad_alloc&) {
@@ -678,7 +685,7 @@ Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh, unsigned threads) {
 
 double medianWeldedEdgeLength(const WeldedMesh& w, unsigned threads) {
   // The unique edges are the neighbour pairs (i, j > i) (each list ascending, so those j are
-  // its tail): their lengths written per range of vertices at the range's offset, then the
+  // its tail): their lengths written per chunk of vertices at the chunk's offset, then the
   // lower median by selection (the same element a sort would give).
   const size_t m = w.vertexCount();
   const unsigned tn = detail::resolveThreadCount(threads, m, 4096);
@@ -686,17 +693,18 @@ double medianWeldedEdgeLength(const WeldedMesh& w, unsigned threads) {
     const auto b = w.neighbours.begin() + w.neighbourOffsets[i], e = w.neighbours.begin() + w.neighbourOffsets[i + 1];
     return std::upper_bound(b, e, uint32_t(i));
   };
-  std::vector<size_t> start(tn + 1, 0);
-  detail::parallelRanges(m, tn, [&](unsigned t, size_t b, size_t e) {
+  const size_t chunks = detail::chunkPlan(m, tn).count();  // the same chunks in both passes
+  std::vector<size_t> start(chunks + 1, 0);
+  detail::parallelChunks(m, tn, [&](unsigned, size_t k, size_t b, size_t e) {
     size_t c = 0;
     for (size_t i = b; i < e; ++i) c += size_t(w.neighbours.begin() + w.neighbourOffsets[i + 1] - upperFirst(i));
-    start[t + 1] = c;
+    start[k + 1] = c;
   });
-  for (unsigned t = 0; t < tn; ++t) start[t + 1] += start[t];
-  if (start[tn] == 0) return 0.0;
-  detail::ScratchVector<double> lengths(start[tn]);
-  detail::parallelRanges(m, tn, [&](unsigned t, size_t b, size_t e) {
-    size_t at = start[t];
+  for (size_t k = 0; k < chunks; ++k) start[k + 1] += start[k];
+  if (start[chunks] == 0) return 0.0;
+  detail::ScratchVector<double> lengths(start[chunks]);
+  detail::parallelChunks(m, tn, [&](unsigned, size_t k, size_t b, size_t e) {
+    size_t at = start[k];
     for (size_t i = b; i < e; ++i)
       for (auto it = upperFirst(i), end = w.neighbours.begin() + w.neighbourOffsets[i + 1]; it != end; ++it)
         lengths[at++] = glm::length(w.positions[i] - w.positions[*it]);

@@ -114,31 +114,45 @@ void parallelRanges(size_t n, unsigned threads, Body&& body) {
     if (e) std::rethrow_exception(e);
 }
 
-/// Calls `body(t, begin, end)` on disjoint contiguous chunks covering [0, n) (nothing for
-/// n = 0), from `threads` threads that each take the next chunk when done with one, so that
-/// a thread slowed by its data (first-touch faults, cache misses) or by its core does not
-/// leave the others waiting at the end. t (0..threads−1) names the calling thread, for
-/// per-thread scratch or partial results whose total does not depend on which chunks a
-/// thread got (integer counts); a body called several times per thread must add to them.
-/// Where range t's results must come in order t, use parallelRanges().
+/// The chunks parallelChunks() cuts [0, n) into for `threads` threads: chunk k is
+/// [k·size, min(n, (k + 1)·size)). About 64 per thread, of at least 1024 items (or n / threads
+/// where that is fewer, so that a few large items, parallelSort's merge pieces, still spread
+/// over the threads): the shared counter is touched a few hundred times per call, and the last
+/// chunk to finish is a small part of the range. The same (n, threads) gives the same chunks.
+struct ChunkPlan {
+  size_t n = 0, size = 1;
+  size_t count() const { return (n + size - 1) / size; }
+  size_t begin(size_t k) const { return k * size; }
+  size_t end(size_t k) const { return std::min(n, (k + 1) * size); }
+};
+inline ChunkPlan chunkPlan(size_t n, unsigned threads) {
+  threads = std::max(1u, threads);
+  if (threads == 1) return {n, std::max<size_t>(n, 1)};
+  constexpr size_t kChunksPerThread = 64, kMinChunk = 1024;
+  return {n, std::max({size_t{1}, std::min(kMinChunk, (n + threads - 1) / threads), n / (size_t{threads} * kChunksPerThread)})};
+}
+
+/// Calls `body(t, k, begin, end)` for every chunk k of chunkPlan(n, threads) (nothing for
+/// n = 0), from `threads` threads that each take the next chunk when done with one, so that a
+/// thread slowed by its data (first-touch faults, cache misses) or by its core does not leave
+/// the others waiting at the end. t (0..threads−1) names the calling thread, for per-thread
+/// scratch or totals that do not depend on which chunks a thread got (integer counts; a body
+/// called several times per thread adds to them); k names the chunk, for results that must
+/// come in index order (one slot per chunk, read in order k: the sequential order for any
+/// thread count).
 template <typename Body>
 void parallelChunks(size_t n, unsigned threads, Body&& body) {
   if (n == 0) return;
   threads = std::max(1u, threads);
+  const ChunkPlan plan = chunkPlan(n, threads);
   if (threads == 1) {
-    body(0u, size_t{0}, n);
+    body(0u, size_t{0}, size_t{0}, n);
     return;
   }
-  // About 64 chunks per thread, of at least 1024 items (or n / threads where that is fewer,
-  // so that a few large items, parallelSort's merge pieces, still spread over the threads):
-  // the shared counter is touched a few hundred times per call, and the last chunk to
-  // finish is a small part of the range.
-  constexpr size_t kChunksPerThread = 64, kMinChunk = 1024;
-  const size_t chunk = std::max(std::min(kMinChunk, (n + threads - 1) / threads), n / (size_t{threads} * kChunksPerThread));
   std::atomic<size_t> next{0};
   parallelRanges(threads, threads, [&](unsigned t, size_t, size_t) {
-    for (size_t b = next.fetch_add(chunk, std::memory_order_relaxed); b < n; b = next.fetch_add(chunk, std::memory_order_relaxed))
-      body(t, b, std::min(n, b + chunk));
+    for (size_t k = next.fetch_add(1, std::memory_order_relaxed); k < plan.count(); k = next.fetch_add(1, std::memory_order_relaxed))
+      body(t, k, plan.begin(k), plan.end(k));
   });
 }
 
@@ -147,7 +161,7 @@ void parallelChunks(size_t n, unsigned threads, Body&& body) {
 /// thread, or in parallelChunks() with the scratch kept per thread.
 template <typename Body>
 void parallelFor(size_t n, unsigned threads, Body&& body) {
-  parallelChunks(n, threads, [&](unsigned, size_t begin, size_t end) { body(begin, end); });
+  parallelChunks(n, threads, [&](unsigned, size_t, size_t begin, size_t end) { body(begin, end); });
 }
 
 /// Stable parallel compaction: `keep(i)` for every i in [0, n) (once each, in parallel),
