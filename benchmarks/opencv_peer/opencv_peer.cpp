@@ -380,6 +380,16 @@ void OpenCvPeer::scaleRows(size_t scaleIndex, PeerOutput& out, int y0, int y1, S
         x0 = std::max(0, x0 - k.radius);
         x1 = std::min(w, x1 + k.radius);
       }
+      // On multiples of 32 columns (or the row's end): OpenCV's filters and exp32f and the
+      // per-pixel loops round a pixel in a SIMD lane and in a scalar tail differently, and they
+      // start their SIMD groups at the range's first column, so that a range starting anywhere
+      // else gave S values 1–2 ulp off those of the whole row or of the other channel set
+      // (1.8e-7 at σ = 0.5 for one random G-buffer in 83 × 61). Aligned, every pixel sits at the
+      // same place in its group in every form.
+      if (x0 < x1) {
+        x0 = x0 / 32 * 32;
+        x1 = std::min(w, (x1 + 31) / 32 * 32);
+      }
       x1 = std::max(x0, x1);
     }
     const int cols = x1 - x0;
