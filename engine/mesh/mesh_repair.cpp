@@ -82,11 +82,9 @@ TopologyCounts countTopologyDefects(std::span<const uint32_t> tris, const Corner
   // Each vertex on its own: counts per thread, summed.
   const unsigned tn = detail::resolveThreadCount(threads, vertexCount, 4096);
   std::vector<TopologyCounts> counts(tn);
-  std::vector<std::vector<uint32_t>> parents(tn);
-  std::vector<std::vector<std::pair<uint32_t, uint32_t>>> othersOf(tn);
   detail::parallelChunks(vertexCount, tn, [&](unsigned t, size_t, size_t vb, size_t ve) {
-    std::vector<uint32_t>& parent = parents[t];
-    std::vector<std::pair<uint32_t, uint32_t>>& others = othersOf[t];
+    std::vector<uint32_t> parent;
+    std::vector<std::pair<uint32_t, uint32_t>> others;
     TopologyCounts c;
     for (size_t v = vb; v < ve; ++v) {
       const uint32_t b = around.offsets[v], e = around.offsets[v + 1];
@@ -255,7 +253,7 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
   };
   // (i, j < i) per chunk of vertices: chunks in index order, each in index order.
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> partners(detail::chunkPlan(n, tn).count());
-  detail::parallelChunks(n, tn, [&](unsigned, size_t t, size_t b, size_t e) {
+  detail::parallelChunks(n, tn, [&](unsigned, size_t k, size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
       if (keyOf[i] == UINT64_MAX) continue;
       glm::dvec3 q = scaled(positions[i]);
@@ -274,7 +272,7 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
             for (uint32_t r = run->begin; r < run->end && cells[r].index < i; ++r) {
               const uint32_t j = cells[r].index;
               glm::dvec3 d = glm::dvec3(positions[j]) - glm::dvec3(positions[i]);
-              if (glm::dot(d, d) <= tol2) partners[t].emplace_back(uint32_t(i), j);
+              if (glm::dot(d, d) <= tol2) partners[k].emplace_back(uint32_t(i), j);
             }
           }
     }
@@ -656,7 +654,7 @@ Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh, unsigned threads) {
     std::vector<std::vector<uint32_t>> lists(listChunks.count());  // per chunk of vertices
     w.neighbourOffsets.resize(m + 1);
     w.neighbourOffsets[0] = 0;
-    detail::parallelChunks(m, tm, [&](unsigned, size_t t, size_t b, size_t e) {
+    detail::parallelChunks(m, tm, [&](unsigned, size_t chunk, size_t b, size_t e) {
       std::vector<uint32_t> nb;
       for (size_t i = b; i < e; ++i) {
         nb.clear();
@@ -667,7 +665,7 @@ Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh, unsigned threads) {
         }
         std::sort(nb.begin(), nb.end());
         nb.erase(std::unique(nb.begin(), nb.end()), nb.end());
-        lists[t].insert(lists[t].end(), nb.begin(), nb.end());
+        lists[chunk].insert(lists[chunk].end(), nb.begin(), nb.end());
         w.neighbourOffsets[i + 1] = uint32_t(nb.size());
       }
     });

@@ -1,8 +1,9 @@
 #pragma once
 /// @file parallel.hpp
-/// A minimal static-partition parallel loop for the object-space stage. Work is split into
-/// contiguous index ranges, one per thread; callers write only to the elements of their own
-/// range, so results never depend on the thread count or on scheduling.
+/// Parallel loops for the object-space stage. Work is split into contiguous index ranges, one
+/// per thread (parallelRanges) or chunks taken by whichever thread is free (parallelChunks,
+/// parallelFor); callers write only to the elements of their own range or chunk, or to slots
+/// read in range or chunk order, so results never depend on the thread count or on scheduling.
 
 #include <algorithm>
 #include <atomic>
@@ -144,11 +145,7 @@ template <typename Body>
 void parallelChunks(size_t n, unsigned threads, Body&& body) {
   if (n == 0) return;
   threads = std::max(1u, threads);
-  const ChunkPlan plan = chunkPlan(n, threads);
-  if (threads == 1) {
-    body(0u, size_t{0}, size_t{0}, n);
-    return;
-  }
+  const ChunkPlan plan = chunkPlan(n, threads);  // one chunk for one thread
   std::atomic<size_t> next{0};
   parallelRanges(threads, threads, [&](unsigned t, size_t, size_t) {
     for (size_t k = next.fetch_add(1, std::memory_order_relaxed); k < plan.count(); k = next.fetch_add(1, std::memory_order_relaxed))
