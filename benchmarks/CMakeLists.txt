@@ -50,6 +50,16 @@ if(AR_BUILD_TESTS)
     PASS_REGULAR_EXPRESSION "\\| 1280×720 \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9]+ \\| [0-9.]+ \\| [0-9.]+ \\| [0-9]+ KiB \\|")
 endif()
 
+# ar-bench's curvature rows: wall times per thread count and the CPU split of a call (user /
+# kernel, getrusage); timings, so only the row's shape is checked.
+if(AR_BUILD_TESTS)
+  add_test(NAME ArBench.CurvatureRowsWithTheCpuSplit
+           COMMAND ar-bench --resolutions 64x64 --sigmas 2 --lod off --no-peer --meshes scene-10k --styles cel
+                   --repeats 1 --warmup 0 --markdown /dev/stdout)
+  set_tests_properties(ArBench.CurvatureRowsWithTheCpuSplit PROPERTIES TIMEOUT 300 FAIL_REGULAR_EXPRESSION "error:|failed"
+    PASS_REGULAR_EXPRESSION "\\| scene-10k \\| [0-9]+ \\| [0-9]+ \\| [0-9.]+ \\[[0-9.]+–[0-9.]+\\] \\| [0-9.]+ \\[[0-9.]+–[0-9.]+\\] \\| [0-9.]+× \\| [0-9.]+ / [0-9.]+ \\| [0-9.]+ / [0-9.]+ \\|")
+endif()
+
 # ar-bench --dump: ar-dump as a child, its stage lines parsed into the table (timings: only the
 # row's presence and shape are checked).
 if(AR_BUILD_TESTS AND AR_BUILD_TOOLS)

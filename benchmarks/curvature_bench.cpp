@@ -13,6 +13,7 @@
 #include "engine/mesh/curvature.hpp"
 #include "engine/mesh/mesh_io.hpp"
 #include "engine/mesh/subdivide.hpp"
+#include "benchmarks/harness/cpu_time.hpp"
 
 namespace {
 
@@ -60,17 +61,28 @@ void BM_Curvature(benchmark::State& state) {
   }
   ar::CurvatureOptions options;
   options.threads = unsigned(state.range(1));
+  ar::bench::CpuTimes cpu;  // of the timed calls, summed
   for (auto _ : state) {
     state.PauseTiming();
     ar::Mesh mesh = *source;
+    const ar::bench::CpuTimes before = ar::bench::processCpuTimes();
     state.ResumeTiming();
     auto r = ar::computeCurvatures(mesh, options);
+    state.PauseTiming();
+    const ar::bench::CpuTimes spent = ar::bench::processCpuTimes() - before;
+    cpu.userMs += spent.userMs;
+    cpu.kernelMs += spent.kernelMs;
+    state.ResumeTiming();
     if (!r) {
       state.SkipWithError(r.error().describe().c_str());
       return;
     }
     benchmark::DoNotOptimize(mesh.k1.data());
   }
+  // CPU time per call, every thread: user (the estimator's own work) and kernel (mostly the
+  // zeroing of fresh pages on first touch).
+  state.counters["user_ms"] = benchmark::Counter(cpu.userMs, benchmark::Counter::kAvgIterations);
+  state.counters["kernel_ms"] = benchmark::Counter(cpu.kernelMs, benchmark::Counter::kAvgIterations);
   state.counters["vertices"] = double(source->vertexCount());
   state.counters["vertices/s"] =
       benchmark::Counter(double(source->vertexCount()), benchmark::Counter::kIsIterationInvariantRate);

@@ -136,7 +136,8 @@ std::string toJson(const BenchReport& r) {
     o << (i ? "," : "") << "\n    {\"mesh\": " << str(c.mesh) << ", \"vertices\": " << c.vertices
       << ", \"triangles\": " << c.triangles << ", \"runs\": [";
     for (size_t j = 0; j < c.threads.size(); ++j)
-      o << (j ? ", " : "") << "{\"threads\": " << c.threads[j] << ", \"ms\": " << summaryJson(c.ms[j]) << "}";
+      o << (j ? ", " : "") << "{\"threads\": " << c.threads[j] << ", \"ms\": " << summaryJson(c.ms[j])
+        << ", \"user_ms\": " << summaryJson(c.userMs[j]) << ", \"kernel_ms\": " << summaryJson(c.kernelMs[j]) << "}";
     o << "]";
     if (c.gpu) o << ", \"gpu_per_frame_ms\": " << summaryJson(c.gpuMs);
     o << "}";
@@ -261,13 +262,19 @@ std::string toMarkdown(const BenchReport& r) {
 
   if (!r.curvature.empty()) {
     o << "\nCurvature: CPU precompute (computeCurvatures, repair included) and the per-frame GPU passes of "
-         "animated meshes (GpuCurvature), median [min–max] ms:\n\n";
-    o << "| mesh | vertices | triangles | 1 thread | 2 threads | speed-up | GPU per frame |\n|---|---:|---:|---:|---:|---:|---:|\n";
+         "animated meshes (GpuCurvature), median [min–max] ms; CPU time of a call, every thread, medians: user "
+         "(the precompute's work) / kernel (mostly first-touch page faults):\n\n";
+    o << "| mesh | vertices | triangles | 1 thread | 2 threads | speed-up | CPU user / kernel, 1 thread | CPU user / "
+         "kernel, 2 threads | GPU per frame |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n";
     for (const CurvatureResult& c : r.curvature) {
       o << "| " << c.mesh << " | " << c.vertices << " | " << c.triangles << " |";
       for (size_t j = 0; j < 2; ++j) o << " " << (j < c.ms.size() ? spread(c.ms[j]) : std::string("–")) << " |";
       const double su = c.ms.size() >= 2 && c.ms[1].median > 0.0 ? c.ms[0].median / c.ms[1].median : 0.0;
-      o << " " << fixed(su, 2) << "× | " << (c.gpu ? spread(c.gpuMs) : std::string("–")) << " |\n";
+      o << " " << fixed(su, 2) << "× |";
+      for (size_t j = 0; j < 2; ++j)
+        o << " " << (j < c.userMs.size() ? fixed(c.userMs[j].median, 1) + " / " + fixed(c.kernelMs[j].median, 1) : std::string("–"))
+          << " |";
+      o << " " << (c.gpu ? spread(c.gpuMs) : std::string("–")) << " |\n";
     }
   }
   if (!r.start.empty()) {

@@ -12,6 +12,7 @@
 
 #include <opencv2/core.hpp>
 
+#include "benchmarks/harness/cpu_time.hpp"
 #include "benchmarks/opencv_peer/opencv_peer.hpp"
 #include "engine/mesh/curvature.hpp"
 #include "engine/anim/gpu_curvature.hpp"
@@ -141,18 +142,24 @@ Result<CurvatureResult> benchCurvature(const std::string& name, const Mesh& geom
   // The thread counts alternate (1, 2, 2, 1, 1, 2, ...), so that the machine's drift between
   // minutes falls on both alike.
   const unsigned counts[2] = {1u, 2u};
-  std::vector<double> ms[2];
+  std::vector<double> ms[2], user[2], kernel[2];
   for (int i = 0; i < std::max(1, repeats); ++i)
     for (int k = 0; k < 2; ++k) {
       const int which = i % 2 == 0 ? k : 1 - k;
       Mesh m = geometry;  // the copy is not timed
+      const CpuTimes cpu0 = processCpuTimes();
       const auto t0 = Clock::now();
       AR_TRY(computeCurvatures(m, CurvatureOptions{counts[which], {}}));
       ms[which].push_back(msSince(t0));
+      const CpuTimes spent = processCpuTimes() - cpu0;
+      user[which].push_back(spent.userMs);
+      kernel[which].push_back(spent.kernelMs);
     }
   for (int k = 0; k < 2; ++k) {
     r.threads.push_back(counts[k]);
     r.ms.push_back(summarize(ms[k]));
+    r.userMs.push_back(summarize(user[k]));
+    r.kernelMs.push_back(summarize(kernel[k]));
   }
   return r;
 }

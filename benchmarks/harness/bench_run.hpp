@@ -61,6 +61,9 @@ struct CurvatureResult {
   size_t vertices = 0, triangles = 0;
   std::vector<unsigned> threads;    ///< thread counts measured
   std::vector<Summary> ms;          ///< one per thread count
+  /// CPU time of the process during each call, every thread (getrusage), per thread count:
+  /// user (the precompute's own work) and kernel (mostly first-touch page faults).
+  std::vector<Summary> userMs, kernelMs;
   bool gpu = false;                 ///< gpuMs measured
   Summary gpuMs;                    ///< per-frame GPU curvature (GpuCurvature::record, host wall clock)
 };
