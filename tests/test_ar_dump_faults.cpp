@@ -86,6 +86,23 @@ TEST(ArDumpFaults, AFileSizeLimitFailsTheWriteCleanly) {
   fs::remove_all(dir);
 }
 
+TEST(ArDumpFaults, APngThatCannotBeWrittenBesideTheLastFramesExrLeavesNothing) {
+  // 5 KiB per file: of a 128×96 frame's PNGs the descriptor's (≈ 7.7 KB) fails after the
+  // other styles' (1.3–4 KB) were written, and the EXR fails too. The run's last frame writes
+  // its PNGs on a thread of their own beside its EXR (1 frame); the others first (3 frames):
+  // either way the written parts are discarded, both threads joined, and the PNG named.
+  for (const char* frames : {"1", "3"}) {
+    const std::string dir = dirFor(std::string("png-limit-") + frames);
+    const ToolResult r = shell("bash -c 'ulimit -f 5; exec " AR_TOOLS_DIR "/ar-dump --width 128 --height 96 --frames " +
+                               std::string(frames) + " -o " + dir + "'");
+    EXPECT_NE(r.exitCode, 0);
+    EXPECT_NE(r.exitCode, 128) << "killed by a signal";
+    EXPECT_NE(r.err.find("_descriptor.png"), std::string::npos) << r.err;
+    for (const auto& [name, bytes] : filesOf(dir)) ADD_FAILURE() << frames << " frames: left behind: " << name;
+    fs::remove_all(dir);
+  }
+}
+
 TEST(ArDumpFaults, AnUnwritableFolderIsRefusedBeforeRendering) {
   const ToolResult r = shell(AR_TOOLS_DIR "/ar-dump --width 32 --height 24 -o /proc/self/ar-dump-out");
   EXPECT_NE(r.exitCode, 0);

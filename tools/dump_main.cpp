@@ -784,10 +784,10 @@ int main(int argc, char** argv) {
     uint32_t f = 0;
     double time = 0.0;
     bool animated = false;
+    bool alone = false;  // the run's last frame: nothing renders beside its files
   };
   // Gives the frame back when its files are written: the next render() reuses its buffers.
   auto writeFrame = [&](WriteJob job) -> Result<RenderedFrame> {
-    const auto tWrite = std::chrono::steady_clock::now();
     // A frame's files appear together: each is written (atomically) under a `.part` name,
     // then all are renamed to their final names, the EXR last. A frame is complete when its
     // EXR exists; --resume and the start-up scan remove `.part` files of an interrupted run.
@@ -796,29 +796,52 @@ int main(int argc, char** argv) {
       std::error_code ec;
       for (const auto& [part, fin] : staged) fs::remove(part, ec);
     };
-    for (const auto& [style, img] : job.rf.styles) {
-      const std::string png = (fs::path(out) / frameName(job.f, (std::string("_") + styleName(style) + ".png").c_str())).string();
-      if (auto r = writePng8(png + ".part", img, /*srgbEncode=*/true, pngLevel); !r) {
-        discardStaged();
-        return r.error();
+    // The PNGs, staged into `into`; how long they took into `ms`.
+    auto writePngs = [&](std::vector<std::pair<std::string, std::string>>& into, double& ms) -> Result<void> {
+      const auto t = std::chrono::steady_clock::now();
+      for (const auto& [style, img] : job.rf.styles) {
+        const std::string png = (fs::path(out) / frameName(job.f, (std::string("_") + styleName(style) + ".png").c_str())).string();
+        auto r = writePng8(png + ".part", img, /*srgbEncode=*/true, pngLevel);
+        into.emplace_back(png + ".part", png);  // a failed write may leave its part: discarded with the rest
+        if (!r) return r.error();
       }
-      staged.emplace_back(png + ".part", png);
+      ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t).count();
+      return {};
+    };
+    // Every frame but the run's last writes its PNGs, then its EXR, beside the next frame's
+    // render (on two cores both stages already compete with it). The last frame runs alone:
+    // its PNGs go on a thread of their own beside the EXR, whose chunk encoders leave a core
+    // idle part of the time.
+    std::vector<std::pair<std::string, std::string>> pngStaged;
+    double pngMs = 0.0;
+    std::future<Result<void>> pngs;
+    if (job.alone) pngs = std::async(std::launch::async, [&] { return writePngs(pngStaged, pngMs); });
+    else if (auto r = writePngs(pngStaged, pngMs); !r) {
+      staged = std::move(pngStaged);
+      discardStaged();
+      return r.error();
     }
     const std::string exr = (fs::path(out) / frameName(job.f, ".exr")).string();
-    const auto tPng = std::chrono::steady_clock::now();
+    const auto tExr0 = std::chrono::steady_clock::now();
     ExrFrame exrFrame = exrFrameOf(job.rf, cfg, job.cam, job.f, job.animated ? &job.time : nullptr);
     exrFrame.compression = *exrCompression;
     exrFrame.zipLevel = exrZipLevel;
     auto exrWritten = writeExrFrame(exr + ".part", exrFrame);
     job.rf.channels = std::move(exrFrame.channels);
+    const auto tExr = std::chrono::steady_clock::now();
+    const Result<void> pngWritten = pngs.valid() ? pngs.get() : Result<void>{};
+    staged = std::move(pngStaged);
+    staged.emplace_back(exr + ".part", exr);
+    if (!pngWritten) {
+      discardStaged();
+      return pngWritten.error();
+    }
     if (!exrWritten) {
       discardStaged();
       return exrWritten.error();
     }
-    staged.emplace_back(exr + ".part", exr);
-    const auto tExr = std::chrono::steady_clock::now();
-    stages.png += std::chrono::duration<double, std::milli>(tPng - tWrite).count();
-    stages.exr += std::chrono::duration<double, std::milli>(tExr - tPng).count();
+    stages.png += pngMs;
+    stages.exr += std::chrono::duration<double, std::milli>(tExr - tExr0).count();
     for (const auto& [part, fin] : staged) {
       std::error_code ec;
       fs::rename(part, fin, ec);
@@ -914,7 +937,7 @@ int main(int argc, char** argv) {
       }
     }
     if (auto r = collect(); !r) return fail(r.error().message);
-    pending = std::async(std::launch::async, writeFrame, WriteJob{std::move(*rf), *cam, f, time, anim.has_value()});
+    pending = std::async(std::launch::async, writeFrame, WriteJob{std::move(*rf), *cam, f, time, anim.has_value(), f == lastFrame});
     pendingFrame = f;
   }
   if (auto r = collect(); !r) return fail(r.error().message);
