@@ -10,10 +10,10 @@
 #include <memory>
 #include <string>
 
+#include "benchmarks/harness/cpu_time.hpp"
 #include "engine/mesh/curvature.hpp"
 #include "engine/mesh/mesh_io.hpp"
 #include "engine/mesh/subdivide.hpp"
-#include "benchmarks/harness/cpu_time.hpp"
 
 namespace {
 

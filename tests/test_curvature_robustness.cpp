@@ -9,8 +9,10 @@
 #include <random>
 
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <set>
+#include <type_traits>
 
 #include "engine/mesh/curvature.hpp"
 #include "engine/mesh/mesh_repair.hpp"
@@ -233,6 +235,68 @@ TEST(CurvatureRobustness, ThreadCountDoesNotChangeResults) {
   ASSERT_TRUE(computeMultiScaleNormals(a, 3, 1));
   ASSERT_TRUE(computeMultiScaleNormals(b, 3, 2));
   EXPECT_EQ(a.normalLevels, b.normalLevels);
+}
+
+// repairMesh's per-vertex passes run in parallel: the box and the non-finite vertices only from
+// 65 536 vertices per thread on (so on a mesh of more than 131 072), the normal checks and the
+// count of vertices no face uses from 4096. A torus of 512 × 280 vertices, two of them made
+// non-finite and some of their normals zeroed, plus five vertices no face uses, with its normals
+// supplied (some repaired) and without (all computed), must give the same bits for 1, 2 and 3
+// threads.
+TEST(CurvatureRobustness, LargeMeshRepairsTheSameWayForEveryThreadCount) {
+  ShapeOptions irregular;
+  irregular.jitter = 0.3;
+  irregular.randomDiagonals = true;
+  irregular.analyticNormals = true;
+  Mesh base = torus(1.0, 0.4, 512, 280, irregular);
+  const size_t n = base.positions.size();
+  ASSERT_GT(n, 131072u);
+  base.positions[777].x = std::numeric_limits<float>::quiet_NaN();
+  base.positions[100000].y = std::numeric_limits<float>::infinity();
+  size_t zeroed = 0;
+  for (size_t v = 0; v < n; v += 1009, ++zeroed) base.normals[v] = glm::vec3(0.0f);
+  for (int i = 0; i < 5; ++i) {  // used by no face
+    base.positions.push_back(glm::vec3(3.0f + float(i), -2.0f, 0.5f * float(i)));
+    base.normals.push_back(glm::vec3(0.0f, 0.0f, 1.0f));
+  }
+  auto bits = [](const auto& v) {
+    using T = typename std::decay_t<decltype(v)>::value_type;
+    std::vector<uint8_t> b(v.size() * sizeof(T));
+    if (!v.empty()) std::memcpy(b.data(), v.data(), b.size());
+    return b;
+  };
+  for (bool supplied : {true, false}) {
+    SCOPED_TRACE(supplied ? "normals supplied" : "normals computed");
+    Mesh ref;
+    for (unsigned t : {1u, 2u, 3u}) {
+      Mesh m = base;
+      if (!supplied) m.normals.clear();
+      CurvatureOptions o;
+      o.threads = t;
+      ASSERT_TRUE(computeCurvatures(m, o)) << t;
+      EXPECT_EQ(m.report.nonFiniteVertices, 2u) << t;
+      EXPECT_EQ(m.report.unreferencedVertices, 7u) << t;  // the five, and the two whose faces were dropped
+      EXPECT_EQ(m.report.repairedNormals, supplied ? uint32_t(zeroed) : 0u) << t;
+      EXPECT_EQ(m.report.computedNormals, supplied ? 0u : 1u) << t;
+      if (t == 1) {
+        ref = std::move(m);
+        continue;
+      }
+      EXPECT_TRUE(bits(m.positions) == bits(ref.positions)) << "positions, " << t << " threads";  // no dump of 10^5 values
+      EXPECT_TRUE(bits(m.normals) == bits(ref.normals)) << "normals, " << t << " threads";  // no dump of 10^5 values
+      EXPECT_TRUE(bits(m.k1) == bits(ref.k1)) << "k1, " << t << " threads";  // no dump of 10^5 values
+      EXPECT_TRUE(bits(m.k2) == bits(ref.k2)) << "k2, " << t << " threads";  // no dump of 10^5 values
+      EXPECT_TRUE(bits(m.d1) == bits(ref.d1)) << "d1, " << t << " threads";  // no dump of 10^5 values
+      EXPECT_TRUE(bits(m.d2) == bits(ref.d2)) << "d2, " << t << " threads";  // no dump of 10^5 values
+      EXPECT_TRUE(m.weldedIndex == ref.weldedIndex) << t;
+      EXPECT_EQ(std::memcmp(&m.boundsMin, &ref.boundsMin, sizeof m.boundsMin), 0) << t;
+      EXPECT_EQ(std::memcmp(&m.boundsMax, &ref.boundsMax, sizeof m.boundsMax), 0) << t;
+      EXPECT_EQ(m.report.droppedInvalidFaces, ref.report.droppedInvalidFaces) << t;
+      EXPECT_EQ(m.report.boundaryEdges, ref.report.boundaryEdges) << t;
+      EXPECT_EQ(m.featureSize, ref.featureSize) << t;
+      EXPECT_EQ(m.autoAlpha, ref.autoAlpha) << t;
+    }
+  }
 }
 
 // The repair report's counts (boundary and non-manifold edges, degenerate and duplicate

@@ -135,9 +135,12 @@ std::string toJson(const BenchReport& r) {
     const CurvatureResult& c = r.curvature[i];
     o << (i ? "," : "") << "\n    {\"mesh\": " << str(c.mesh) << ", \"vertices\": " << c.vertices
       << ", \"triangles\": " << c.triangles << ", \"runs\": [";
-    for (size_t j = 0; j < c.threads.size(); ++j)
-      o << (j ? ", " : "") << "{\"threads\": " << c.threads[j] << ", \"ms\": " << summaryJson(c.ms[j])
-        << ", \"user_ms\": " << summaryJson(c.userMs[j]) << ", \"kernel_ms\": " << summaryJson(c.kernelMs[j]) << "}";
+    for (size_t j = 0; j < c.threads.size(); ++j) {
+      o << (j ? ", " : "") << "{\"threads\": " << c.threads[j] << ", \"ms\": " << summaryJson(c.ms[j]);
+      if (j < c.userMs.size() && j < c.kernelMs.size())
+        o << ", \"user_ms\": " << summaryJson(c.userMs[j]) << ", \"kernel_ms\": " << summaryJson(c.kernelMs[j]);
+      o << "}";
+    }
     o << "]";
     if (c.gpu) o << ", \"gpu_per_frame_ms\": " << summaryJson(c.gpuMs);
     o << "}";
@@ -272,7 +275,7 @@ std::string toMarkdown(const BenchReport& r) {
       const double su = c.ms.size() >= 2 && c.ms[1].median > 0.0 ? c.ms[0].median / c.ms[1].median : 0.0;
       o << " " << fixed(su, 2) << "× |";
       for (size_t j = 0; j < 2; ++j)
-        o << " " << (j < c.userMs.size() ? fixed(c.userMs[j].median, 1) + " / " + fixed(c.kernelMs[j].median, 1) : std::string("–"))
+        o << " " << (j < c.userMs.size() && j < c.kernelMs.size() ? fixed(c.userMs[j].median, 1) + " / " + fixed(c.kernelMs[j].median, 1) : std::string("–"))
           << " |";
       o << " " << (c.gpu ? spread(c.gpuMs) : std::string("–")) << " |\n";
     }

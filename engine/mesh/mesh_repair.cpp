@@ -363,17 +363,35 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
       return makeError(ErrorCode::InvalidMesh, "mesh '" + mesh.name + "' has no faces");
 
     // Non-finite vertices: move them to a finite point and drop their faces below.
-    std::vector<uint8_t> finiteVertex(n, 1);
-    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
-    uint32_t nonFinite = 0;
-    for (size_t v = 0; v < n; ++v) {
-      if (!finite(mesh.positions[v])) {
-        finiteVertex[v] = 0;
-        ++nonFinite;
-      } else {
-        lo = glm::min(lo, mesh.positions[v]);
-        hi = glm::max(hi, mesh.positions[v]);
+    // Per range, then combined in range order: glm::min and glm::max keep the earlier of equal
+    // values (+0 or −0), so the box is the sequential loop's, bit for bit.
+    std::vector<uint8_t> finiteVertex(n);
+    const unsigned tb = detail::resolveThreadCount(options.threads, n, 65536);
+    std::vector<glm::vec3> los(tb, glm::vec3(std::numeric_limits<float>::max())),
+        his(tb, glm::vec3(-std::numeric_limits<float>::max()));
+    std::vector<uint32_t> nonFiniteParts(tb, 0);
+    detail::parallelRanges(n, tb, [&](unsigned t, size_t b, size_t e) {
+      glm::vec3 l = los[t], h = his[t];  // locals: the per-thread slots share a cache line
+      uint32_t bad = 0;
+      for (size_t v = b; v < e; ++v) {
+        finiteVertex[v] = finite(mesh.positions[v]);
+        if (!finiteVertex[v]) {
+          ++bad;
+        } else {
+          l = glm::min(l, mesh.positions[v]);
+          h = glm::max(h, mesh.positions[v]);
+        }
       }
+      los[t] = l;
+      his[t] = h;
+      nonFiniteParts[t] = bad;
+    });
+    glm::vec3 lo = los[0], hi = his[0];
+    uint32_t nonFinite = 0;
+    for (unsigned t = 0; t < tb; ++t) {
+      lo = glm::min(lo, los[t]);
+      hi = glm::max(hi, his[t]);
+      nonFinite += nonFiniteParts[t];
     }
     if (nonFinite == n)
       return makeError(ErrorCode::InvalidMesh, "every vertex has a NaN or infinite coordinate");
@@ -510,10 +528,19 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
       addWarning(rep, plural(rep.nonManifoldVertices, "non-manifold vertex", "non-manifold vertices") +
                           " (several fans): kept");
 
-    std::vector<uint8_t> referenced(n, 0);
-    for (uint32_t w : wtris) referenced[w] = 1;
+    // A welded vertex is used when some face has a corner at it (`around` indexes them).
+    const unsigned tv = detail::resolveThreadCount(options.threads, n, 4096);
+    std::vector<uint32_t> unreferencedParts(tv, 0);  // per thread, summed
+    detail::parallelChunks(n, tv, [&](unsigned t, size_t, size_t b, size_t e) {
+      uint32_t c = 0;
+      for (size_t v = b; v < e; ++v) {
+        const uint32_t w = mesh.weldedIndex[v];
+        c += around.offsets[w + 1] == around.offsets[w];
+      }
+      unreferencedParts[t] += c;
+    });
     uint32_t unreferenced = 0;
-    for (size_t v = 0; v < n; ++v) unreferenced += !referenced[mesh.weldedIndex[v]];
+    for (uint32_t u : unreferencedParts) unreferenced += u;
     rep.unreferencedVertices = unreferenced;
     if (unreferenced)
       addWarning(rep, plural(unreferenced, "vertex is", "vertices are") +
@@ -530,20 +557,28 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
       if (!mesh.normals.empty())
         addWarning(rep, "normal count does not match the vertex count: normals recomputed");
       mesh.normals.resize(n);
-      for (size_t v = 0; v < n; ++v) mesh.normals[v] = glm::vec3(computed[mesh.weldedIndex[v]]);
+      detail::parallelFor(n, tv, [&](size_t b, size_t e) {
+        for (size_t v = b; v < e; ++v) mesh.normals[v] = glm::vec3(computed[mesh.weldedIndex[v]]);
+      });
       rep.computedNormals = 1;
     } else {
-      uint32_t repaired = 0;
-      for (size_t v = 0; v < n; ++v) {
-        glm::vec3& nv = mesh.normals[v];
-        float len = glm::length(nv);
-        if (!finite(nv) || !(len > 1e-20f) || !std::isfinite(len)) {
-          nv = glm::vec3(computed[mesh.weldedIndex[v]]);
-          ++repaired;
-        } else {
-          nv /= len;
+      std::vector<uint32_t> repairedParts(tv, 0);  // per thread, summed
+      detail::parallelChunks(n, tv, [&](unsigned t, size_t, size_t b, size_t e) {
+        uint32_t c = 0;
+        for (size_t v = b; v < e; ++v) {
+          glm::vec3& nv = mesh.normals[v];
+          float len = glm::length(nv);
+          if (!finite(nv) || !(len > 1e-20f) || !std::isfinite(len)) {
+            nv = glm::vec3(computed[mesh.weldedIndex[v]]);
+            ++c;
+          } else {
+            nv /= len;
+          }
         }
-      }
+        repairedParts[t] += c;
+      });
+      uint32_t repaired = 0;
+      for (uint32_t r : repairedParts) repaired += r;
       if (repaired) {
         rep.repairedNormals += repaired;
         addWarning(rep, plural(repaired, "supplied normal was", "supplied normals were") +
