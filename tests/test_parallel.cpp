@@ -128,6 +128,26 @@ TEST(ParallelFor, VisitsEveryIndexOnceInContiguousChunks) {
   EXPECT_FALSE(called);
 }
 
+// parallelCount sums its chunks' counts: the same total for any thread count, every index
+// counted once (a body may write per item too).
+TEST(ParallelCount, SumsEveryChunkOnceForAnyThreadCount) {
+  for (size_t n : {size_t{0}, size_t{1}, size_t{1025}, size_t{100003}}) {
+    for (unsigned threads = 1; threads <= 5; ++threads) {
+      std::vector<uint8_t> hit(n, 0);
+      const size_t multiplesOf3 = ar::detail::parallelCount(n, threads, [&](size_t b, size_t e) {
+        size_t c = 0;
+        for (size_t i = b; i < e; ++i) {
+          ++hit[i];
+          c += i % 3 == 0;
+        }
+        return c;
+      });
+      EXPECT_EQ(multiplesOf3, (n + 2) / 3) << n << " items, " << threads << " threads";
+      EXPECT_EQ(size_t(std::count(hit.begin(), hit.end(), uint8_t{1})), n) << n << " items, " << threads << " threads";
+    }
+  }
+}
+
 TEST(ParallelFor, RethrowsWhatABodyThrows) {
   EXPECT_THROW(ar::detail::parallelFor(size_t{1} << 16, 3,
                                        [](size_t b, size_t e) {

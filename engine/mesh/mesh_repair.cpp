@@ -464,9 +464,9 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
     const CornerIndex groups = cornerIndex(lowest, n + 1, options.threads);
     std::vector<uint8_t> drop(faceCount, 0);
     const unsigned tg = detail::resolveThreadCount(options.threads, n, 4096);
-    std::vector<uint32_t> duplicateParts(tg, 0);  // per thread, summed
-    detail::parallelChunks(n, tg, [&](unsigned t, size_t, size_t vb, size_t ve) {
+    const uint32_t duplicate = uint32_t(detail::parallelCount(n, tg, [&](size_t vb, size_t ve) {
       std::vector<std::pair<uint64_t, uint32_t>> group;  // ((v1, v2), face)
+      size_t found = 0;
       for (size_t v = vb; v < ve; ++v) {
         const uint32_t b = groups.offsets[v], e = groups.offsets[v + 1];
         if (e - b < 2) continue;
@@ -479,13 +479,12 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
         for (size_t i = 1; i < group.size(); ++i)
           if (group[i].first == group[i - 1].first) {
             drop[group[i].second] = 1;
-            ++duplicateParts[t];
+            ++found;
           }
       }
-    });
+      return found;
+    }));
     const uint32_t degenerate = groups.offsets[n + 1] - groups.offsets[n];
-    uint32_t duplicate = 0;
-    for (uint32_t d : duplicateParts) duplicate += d;
     // The kept faces, compacted from `kept` straight into the mesh's index list (at most as
     // long; untouched when no face is left, the error below).
     const size_t cleanFaces = detail::parallelCompact(
@@ -530,17 +529,14 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
 
     // A welded vertex is used when some face has a corner at it (`around` indexes them).
     const unsigned tv = detail::resolveThreadCount(options.threads, n, 4096);
-    std::vector<uint32_t> unreferencedParts(tv, 0);  // per thread, summed
-    detail::parallelChunks(n, tv, [&](unsigned t, size_t, size_t b, size_t e) {
-      uint32_t c = 0;
+    const uint32_t unreferenced = uint32_t(detail::parallelCount(n, tv, [&](size_t b, size_t e) {
+      size_t c = 0;
       for (size_t v = b; v < e; ++v) {
         const uint32_t w = mesh.weldedIndex[v];
         c += around.offsets[w + 1] == around.offsets[w];
       }
-      unreferencedParts[t] += c;
-    });
-    uint32_t unreferenced = 0;
-    for (uint32_t u : unreferencedParts) unreferenced += u;
+      return c;
+    }));
     rep.unreferencedVertices = unreferenced;
     if (unreferenced)
       addWarning(rep, plural(unreferenced, "vertex is", "vertices are") +
@@ -562,9 +558,8 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
       });
       rep.computedNormals = 1;
     } else {
-      std::vector<uint32_t> repairedParts(tv, 0);  // per thread, summed
-      detail::parallelChunks(n, tv, [&](unsigned t, size_t, size_t b, size_t e) {
-        uint32_t c = 0;
+      const uint32_t repaired = uint32_t(detail::parallelCount(n, tv, [&](size_t b, size_t e) {
+        size_t c = 0;
         for (size_t v = b; v < e; ++v) {
           glm::vec3& nv = mesh.normals[v];
           float len = glm::length(nv);
@@ -575,10 +570,8 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
             nv /= len;
           }
         }
-        repairedParts[t] += c;
-      });
-      uint32_t repaired = 0;
-      for (uint32_t r : repairedParts) repaired += r;
+        return c;
+      }));
       if (repaired) {
         rep.repairedNormals += repaired;
         addWarning(rep, plural(repaired, "supplied normal was", "supplied normals were") +

@@ -161,6 +161,20 @@ void parallelFor(size_t n, unsigned threads, Body&& body) {
   parallelChunks(n, threads, [&](unsigned, size_t, size_t begin, size_t end) { body(begin, end); });
 }
 
+/// The sum of `body(begin, end)`, a count for the chunk [begin, end), over the chunks of
+/// parallelChunks(): one total per thread, added to once per chunk (so that the threads'
+/// totals, which share a cache line, are not written per item), then summed. A body may also
+/// write per item, as parallelFor's do; the total does not depend on the thread count.
+template <typename Body>
+size_t parallelCount(size_t n, unsigned threads, Body&& body) {
+  threads = std::max(1u, threads);
+  std::vector<size_t> totals(threads, 0);
+  parallelChunks(n, threads, [&](unsigned t, size_t, size_t begin, size_t end) { totals[t] += body(begin, end); });
+  size_t sum = 0;
+  for (size_t c : totals) sum += c;
+  return sum;
+}
+
 /// Stable parallel compaction: `keep(i)` for every i in [0, n) (once each, in parallel),
 /// then `emit(i, slot)` for the kept i with slot = the number of kept indices before i, so
 /// the kept ones keep their order. Returns how many were kept.
