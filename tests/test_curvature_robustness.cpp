@@ -347,41 +347,46 @@ TEST(CurvatureRobustness, RepairReportDoesNotDependOnTheThreadCount) {
 // order) against the sequential rule written out naively: vertex i merges into the lowest
 // earlier vertex within tolerance that was not itself merged. Clusters of copies at 0.3 and
 // 0.9 tolerances (chains that must not merge transitively), and isolated points; large enough
-// that 2 and 3 threads really split the work.
+// that 2 and 3 threads really split the work. Two tolerances: at 1e-3 the cells are 4
+// tolerances wide (a quarter of the points' spacing is less than 32), at 1e-5 32 wide, where a
+// vertex searches a neighbouring cell only within a tolerance of its cell's faces (a few
+// hundred pairs straddle one) and its own cell only when an earlier vertex shares it.
 TEST(CurvatureRobustness, ParallelWeldingFollowsTheSequentialRule) {
-  std::mt19937 rng(11);
-  std::uniform_real_distribution<float> u(0.0f, 1.0f), off(-1.0f, 1.0f);
-  const double tol = 1e-3;
-  std::vector<glm::vec3> pts;
-  for (int c = 0; c < 5000; ++c) {
-    glm::vec3 base(u(rng), u(rng), u(rng));
-    pts.push_back(base);
-    const int copies = int(rng() % 4);
-    for (int k = 0; k < copies; ++k) {
-      const float reach = float(tol) * (k % 2 ? 0.9f : 0.3f) / std::sqrt(3.0f);
-      pts.push_back(base + glm::vec3(off(rng), off(rng), off(rng)) * reach);
-    }
-  }
-  std::shuffle(pts.begin(), pts.end(), rng);
-  std::vector<uint8_t> eligible(pts.size(), 1);
-  for (size_t i = 0; i < pts.size(); i += 97) eligible[i] = 0;
-  std::vector<uint32_t> naive(pts.size());
-  for (size_t i = 0; i < pts.size(); ++i) {
-    naive[i] = uint32_t(i);
-    if (!eligible[i]) continue;
-    for (size_t j = 0; j < i; ++j) {
-      if (!eligible[j] || naive[j] != j) continue;
-      glm::dvec3 d = glm::dvec3(pts[j]) - glm::dvec3(pts[i]);
-      if (glm::dot(d, d) <= tol * tol) {
-        naive[i] = uint32_t(j);
-        break;
+  for (const double tol : {1e-3, 1e-5}) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f), off(-1.0f, 1.0f);
+    std::vector<glm::vec3> pts;
+    for (int c = 0; c < 5000; ++c) {
+      glm::vec3 base(u(rng), u(rng), u(rng));
+      pts.push_back(base);
+      const int copies = int(rng() % 4);
+      for (int k = 0; k < copies; ++k) {
+        const float reach = float(tol) * (k % 2 ? 0.9f : 0.3f) / std::sqrt(3.0f);
+        pts.push_back(base + glm::vec3(off(rng), off(rng), off(rng)) * reach);
       }
     }
+    std::shuffle(pts.begin(), pts.end(), rng);
+    std::vector<uint8_t> eligible(pts.size(), 1);
+    for (size_t i = 0; i < pts.size(); i += 97) eligible[i] = 0;
+    std::vector<uint32_t> naive(pts.size());
+    for (size_t i = 0; i < pts.size(); ++i) {
+      naive[i] = uint32_t(i);
+      if (!eligible[i]) continue;
+      for (size_t j = 0; j < i; ++j) {
+        if (!eligible[j] || naive[j] != j) continue;
+        glm::dvec3 d = glm::dvec3(pts[j]) - glm::dvec3(pts[i]);
+        if (glm::dot(d, d) <= tol * tol) {
+          naive[i] = uint32_t(j);
+          break;
+        }
+      }
+    }
+    size_t merged = 0;
+    for (size_t i = 0; i < naive.size(); ++i) merged += naive[i] != i;
+    EXPECT_GT(merged, 3000u) << tol;  // the case is not trivial
+    for (unsigned t : {1u, 2u, 3u})
+      EXPECT_EQ(weldPositions(pts, tol, eligible, t), naive) << t << " threads, tolerance " << tol;
   }
-  size_t merged = 0;
-  for (size_t i = 0; i < naive.size(); ++i) merged += naive[i] != i;
-  EXPECT_GT(merged, 3000u);  // the case is not trivial
-  for (unsigned t : {1u, 2u, 3u}) EXPECT_EQ(weldPositions(pts, tol, eligible, t), naive) << t << " threads";
 }
 
 // A triangle soup (every face with its own three vertices, 3 × 32k of them) welds back to the

@@ -151,21 +151,28 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
                                     const std::vector<uint8_t>& eligible, unsigned threads) {
   const size_t n = positions.size();
   std::vector<uint32_t> rep(n);
-  for (size_t i = 0; i < n; ++i) rep[i] = uint32_t(i);
+  const unsigned tn = detail::resolveThreadCount(threads, n, 4096);
+  detail::parallelFor(n, tn, [&](size_t b, size_t e) {
+    for (size_t i = b; i < e; ++i) rep[i] = uint32_t(i);
+  });
   auto ok = [&](size_t i) { return (eligible.empty() || eligible[i]) && finite(positions[i]); };
 
-  const unsigned tn = detail::resolveThreadCount(threads, n, 4096);
   // The box of the eligible vertices, per range, then combined.
   std::vector<glm::dvec3> los(tn, glm::dvec3(std::numeric_limits<double>::max())),
       his(tn, glm::dvec3(-std::numeric_limits<double>::max()));
   std::vector<uint8_t> anys(tn, 0);
   detail::parallelRanges(n, tn, [&](unsigned t, size_t b, size_t e) {
+    glm::dvec3 l = los[t], h = his[t];  // locals: the per-thread slots share a cache line
+    bool seen = false;
     for (size_t i = b; i < e; ++i)
       if (ok(i)) {
-        los[t] = glm::min(los[t], glm::dvec3(positions[i]));
-        his[t] = glm::max(his[t], glm::dvec3(positions[i]));
-        anys[t] = 1;
+        l = glm::min(l, glm::dvec3(positions[i]));
+        h = glm::max(h, glm::dvec3(positions[i]));
+        seen = true;
       }
+    los[t] = l;
+    his[t] = h;
+    anys[t] = seen;
   });
   glm::dvec3 lo = los[0], hi = his[0];
   bool any = false;
@@ -175,11 +182,16 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
     any = any || anys[t];
   }
   if (!any) return rep;
-  // Cells four tolerances wide: a partner can only lie in a neighbouring cell along an axis
-  // where the vertex is within one tolerance of the cell's face, so most lookups touch one
-  // cell. The cell is widened when the box would need more than 2^20 cells per axis.
+  // Cells 4 to 32 tolerances wide: a partner can only lie in a neighbouring cell along an
+  // axis where the vertex is within one tolerance of the cell's face, so at 32 about one
+  // vertex in six looks beyond its own cell (at 4, seven in eight: a random probe of the run
+  // table per neighbour cell was most of the weld's time on large meshes). Wider than a
+  // quarter of a surface's typical vertex spacing (extent / √n) they would gather many
+  // vertices each, so not wider than that (a large tolerance keeps 4). Widened when the box
+  // would need more than 2^20 cells per axis. The cell size does not change the result.
   double extent = std::max({hi.x - lo.x, hi.y - lo.y, hi.z - lo.z});
-  double cell = std::max({4.0 * tolerance, extent / double(1 << 20), 1e-300});
+  const double spacing = extent / std::sqrt(double(n));
+  double cell = std::max({4.0 * tolerance, std::min(32.0 * tolerance, 0.25 * spacing), extent / double(1 << 20), 1e-300});
   const double edge = tolerance / cell;
   const double tol2 = tolerance * tolerance;
 
@@ -196,10 +208,35 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
   // vertex's earlier neighbours within tolerance, whatever they became, looked up in the
   // (cell, index)-sorted list of eligible vertices; then, in index order, the rule applied to
   // those lists alone. Only vertices with a partner (split copies) take part in the second.
+  //
+  // Which cells a vertex must search, per vertex: bit 2a (2a + 1) when it lies within one
+  // tolerance of its cell's lower (upper) face along axis a, kEarlierInCell when an earlier
+  // vertex shares its cell (set with the run table below); a vertex with neither has no
+  // partner and is skipped without touching the table.
+  constexpr uint8_t kEarlierInCell = 1u << 6;
+  auto facesNear = [&](const glm::dvec3& q, const glm::ivec3& c) {
+    uint8_t near = 0;
+    for (int a = 0; a < 3; ++a) {
+      const double frac = q[a] - double(c[a]);
+      if (frac < edge) near |= uint8_t(1u << (2 * a));
+      if (frac > 1.0 - edge) near |= uint8_t(1u << (2 * a + 1));
+    }
+    return near;
+  };
   detail::ScratchVector<uint64_t> keyOf(n);
+  detail::ScratchVector<uint8_t> search(n);
   detail::parallelFor(n, tn, [&](size_t b, size_t e) {
-    for (size_t i = b; i < e; ++i)
-      keyOf[i] = ok(i) ? key(cellOf(scaled(positions[i]))) : UINT64_MAX;
+    for (size_t i = b; i < e; ++i) {
+      if (!ok(i)) {
+        keyOf[i] = UINT64_MAX;
+        search[i] = 0;
+        continue;
+      }
+      const glm::dvec3 q = scaled(positions[i]);
+      const glm::ivec3 c = cellOf(q);
+      keyOf[i] = key(c);
+      search[i] = facesNear(q, c);
+    }
   });
   struct CellEntry {  // trivial: filled by the compaction, not zeroed first
     uint64_t key;
@@ -212,64 +249,58 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
       [&](size_t i, size_t slot) { cells[slot] = {keyOf[i], uint32_t(i)}; }));
   detail::parallelSort(cells.begin(), cells.end(), tn);  // (key, index): no ties
   // Each occupied cell's run in `cells`, found through an open-addressing table (built once,
-  // read by every thread): a lookup costs a probe or two instead of a binary search.
-  struct Run {  // trivial, so that the table is emptied by a parallel loop
-    uint64_t key;  // UINT64_MAX: empty
-    uint32_t begin, end;
-  };
+  // read by every thread): a lookup costs a probe or two instead of a binary search. A slot
+  // holds where its run begins (4 bytes; the key is the run's first entry's, the run ends
+  // where the key changes): the table is a quarter of what keys and bounds in it would be,
+  // and it is written fresh, page faults and all, by every call.
+  constexpr uint32_t kEmpty = UINT32_MAX;
   size_t slots = 16;
   while (slots < 2 * cells.size()) slots *= 2;
-  detail::ScratchVector<Run> table(slots);
-  detail::parallelFor(slots, tn, [&](size_t b, size_t e) {
-    for (size_t h = b; h < e; ++h) table[h] = {UINT64_MAX, 0, 0};
-  });
+  detail::ScratchVector<uint32_t> table(slots);
+  detail::parallelFor(slots, tn, [&](size_t b, size_t e) { std::fill(table.begin() + b, table.begin() + e, kEmpty); });
   auto slotOf = [&](uint64_t k) { return size_t((k * 0x9E3779B97F4A7C15ull) >> 17) & (slots - 1); };
   // Filled in parallel: each range inserts the runs that begin in it (a run may end past the
-  // range), claiming a free slot with a compare-and-swap on its key; keys are unique, so the
-  // table holds the same runs whatever the thread count (only their slots may differ).
+  // range), claiming a free slot with a compare-and-swap; keys are unique, so the table holds
+  // the same runs whatever the thread count (only their slots may differ).
   detail::parallelRanges(cells.size(), tn, [&](unsigned, size_t rb, size_t re) {
     size_t b = rb;
     while (b > 0 && b < re && cells[b].key == cells[b - 1].key) ++b;  // began in an earlier range
     while (b < re) {
-      size_t e = b;
-      while (e < cells.size() && cells[e].key == cells[b].key) ++e;
-      const uint64_t k = cells[b].key;
-      for (size_t h = slotOf(k);; h = (h + 1) & (slots - 1)) {
-        uint64_t expected = UINT64_MAX;
-        if (std::atomic_ref<uint64_t>(table[h].key).compare_exchange_strong(expected, k, std::memory_order_relaxed)) {
-          table[h].begin = uint32_t(b);
-          table[h].end = uint32_t(e);
+      size_t e = b + 1;
+      for (; e < cells.size() && cells[e].key == cells[b].key; ++e) search[cells[e].index] |= kEarlierInCell;
+      for (size_t h = slotOf(cells[b].key);; h = (h + 1) & (slots - 1)) {
+        uint32_t expected = kEmpty;
+        if (std::atomic_ref<uint32_t>(table[h]).compare_exchange_strong(expected, uint32_t(b), std::memory_order_relaxed))
           break;
-        }
       }
       b = e;
     }
   });
-  auto runOf = [&](uint64_t k) -> const Run* {
+  // The first entry of cell k's run, or cells.size() when no vertex lies in it.
+  auto runOf = [&](uint64_t k) -> size_t {
     for (size_t h = slotOf(k);; h = (h + 1) & (slots - 1)) {
-      if (table[h].key == k) return &table[h];
-      if (table[h].key == UINT64_MAX) return nullptr;
+      if (table[h] == kEmpty) return cells.size();
+      if (cells[table[h]].key == k) return table[h];
     }
   };
   // (i, j < i) per chunk of vertices: chunks in index order, each in index order.
   std::vector<std::vector<std::pair<uint32_t, uint32_t>>> partners(detail::chunkPlan(n, tn).count());
   detail::parallelChunks(n, tn, [&](unsigned, size_t k, size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
-      if (keyOf[i] == UINT64_MAX) continue;
-      glm::dvec3 q = scaled(positions[i]);
-      glm::ivec3 c = cellOf(q);
+      const uint8_t where = search[i];
+      if (!where) continue;  // not eligible, or alone in its cell and far from its faces
+      const glm::ivec3 c = cellOf(scaled(positions[i]));
       glm::ivec3 from, to;
       for (int a = 0; a < 3; ++a) {
-        double frac = q[a] - double(c[a]);
-        from[a] = frac < edge ? -1 : 0;
-        to[a] = frac > 1.0 - edge ? 1 : 0;
+        from[a] = where & (1u << (2 * a)) ? -1 : 0;
+        to[a] = where & (1u << (2 * a + 1)) ? 1 : 0;
       }
       for (int dz = from.z; dz <= to.z; ++dz)
         for (int dy = from.y; dy <= to.y; ++dy)
           for (int dx = from.x; dx <= to.x; ++dx) {
-            const Run* run = runOf(key(c + glm::ivec3(dx, dy, dz)));
-            if (!run) continue;
-            for (uint32_t r = run->begin; r < run->end && cells[r].index < i; ++r) {
+            if (dx == 0 && dy == 0 && dz == 0 && !(where & kEarlierInCell)) continue;  // first in its cell
+            const uint64_t cellKey = key(c + glm::ivec3(dx, dy, dz));
+            for (size_t r = runOf(cellKey); r < cells.size() && cells[r].key == cellKey && cells[r].index < i; ++r) {
               const uint32_t j = cells[r].index;
               glm::dvec3 d = glm::dvec3(positions[j]) - glm::dvec3(positions[i]);
               if (glm::dot(d, d) <= tol2) partners[k].emplace_back(uint32_t(i), j);
