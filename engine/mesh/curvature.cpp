@@ -413,11 +413,16 @@ Result<void> computeCurvatures(Mesh& mesh, const CurvatureOptions& options) {
       addWarning(mesh.report, std::to_string(wc.singularFaces) +
                                   " faces with a singular curvature fit (needle triangles) left out");
 
+    // Mesh's arrays are std::vectors: resize() zero-fills them (and faults their fresh pages
+    // in) on the calling thread. Two at a time, so that at 2.2M vertices the 71 MB do not
+    // take one thread 40 ms while the others wait.
     const size_t n = mesh.positions.size();
-    mesh.k1.resize(n);
-    mesh.k2.resize(n);
-    mesh.d1.resize(n);
-    mesh.d2.resize(n);
+    detail::parallelRanges(2, std::min(2u, detail::resolveThreadCount(options.threads, n, 65536)), [&](unsigned, size_t b, size_t e) {
+      for (size_t half = b; half < e; ++half) {
+        (half ? mesh.k2 : mesh.k1).resize(n);
+        (half ? mesh.d2 : mesh.d1).resize(n);
+      }
+    });
     detail::parallelFor(n, detail::resolveThreadCount(options.threads, n, 4096), [&](size_t b, size_t e) {
       for (size_t v = b; v < e; ++v) {
         const uint32_t i = w.vertexOf[v];

@@ -36,10 +36,13 @@ CornerIndex cornerIndex(std::span<const uint32_t> tris, size_t vertexCount, unsi
   CornerIndex ci;
   ci.offsets.resize(vertexCount + 1);  // every entry set by the prefix sum below
   ci.corners.resize(tris.size());
-  // One histogram of vertexCount counts per thread: at most as many threads as there are
-  // corners per vertex (≈ 6 on a closed mesh), so that they take no more than `corners`.
+  // One histogram of vertexCount counts per thread: about as many threads as there are
+  // corners per vertex at most (≈ 6 on a closed mesh, 2 for repairMesh's face groups), so
+  // that they take about what `corners` takes. Rounded to the nearest: the face groups of a
+  // closed mesh have 1.99… entries per vertex, which rounded down ran them on one thread.
+  const size_t perVertex = (tris.size() + std::max<size_t>(vertexCount, 1) / 2) / std::max<size_t>(vertexCount, 1);
   const unsigned tn = std::min(detail::resolveThreadCount(threads, tris.size(), 4096),
-                               static_cast<unsigned>(std::max<size_t>(1, tris.size() / std::max<size_t>(vertexCount, 1))));
+                               static_cast<unsigned>(std::max<size_t>(1, perVertex)));
   // A counting sort with one histogram per contiguous range of corners: range t's corners of
   // vertex v go after those of ranges 0..t−1, so the order stays ascending.
   std::vector<std::vector<uint32_t>> count(tn);
@@ -259,10 +262,10 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
   detail::ScratchVector<uint32_t> table(slots);
   detail::parallelFor(slots, tn, [&](size_t b, size_t e) { std::fill(table.begin() + b, table.begin() + e, kEmpty); });
   auto slotOf = [&](uint64_t k) { return size_t((k * 0x9E3779B97F4A7C15ull) >> 17) & (slots - 1); };
-  // Filled in parallel: each range inserts the runs that begin in it (a run may end past the
-  // range), claiming a free slot with a compare-and-swap; keys are unique, so the table holds
+  // Filled in parallel: each chunk inserts the runs that begin in it (a run may end past the
+  // chunk), claiming a free slot with a compare-and-swap; keys are unique, so the table holds
   // the same runs whatever the thread count (only their slots may differ).
-  detail::parallelRanges(cells.size(), tn, [&](unsigned, size_t rb, size_t re) {
+  detail::parallelChunks(cells.size(), tn, [&](unsigned, size_t, size_t rb, size_t re) {
     size_t b = rb;
     while (b > 0 && b < re && cells[b].key == cells[b - 1].key) ++b;  // began in an earlier range
     while (b < re) {
