@@ -139,9 +139,51 @@ TopologyCounts countTopologyDefects(std::span<const uint32_t> tris, const Corner
   return total;
 }
 
-detail::ScratchVector<glm::dvec3> angleWeightedNormals(std::span<const glm::dvec3> positions,
-                                                      std::span<const uint32_t> triangles, const CornerIndex& around,
-                                                      std::vector<uint8_t>* valid, unsigned threads);
+// `position(i)`: vertex i's position in double (repairMesh reads its float positions through
+// it, exactly, without a 24-byte-per-vertex copy).
+template <typename Position>
+detail::ScratchVector<glm::dvec3> angleWeightedNormals(size_t nv, Position&& position, std::span<const uint32_t> triangles,
+                                                      const CornerIndex& around, std::vector<uint8_t>* valid, unsigned threads) {
+  const size_t nf = triangles.size() / 3;
+  const unsigned tn = detail::resolveThreadCount(threads, std::max(nv, nf), 4096);
+  // The corner angle from the edge vectors: atan2(|a × b|, a · b) stays accurate near 0 and π.
+  auto angle = [](const glm::dvec3& a, const glm::dvec3& b) {
+    return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
+  };
+  // Each vertex gathers its corners in ascending face order: the order (and so the sums, to
+  // the bit) of a face-order scatter, independent of the thread count. The unit face normal
+  // (none for a face without one: it contributes nothing) is computed at each of its corners
+  // from the edges the angle needs anyway: three times the arithmetic of a per-face array,
+  // but no 24 bytes per face written and gathered back.
+  detail::ScratchVector<glm::dvec3> sum(nv);  // every entry set below
+  if (valid) valid->assign(nv, 1);
+  detail::parallelFor(nv, tn, [&](size_t b, size_t e) {
+    for (size_t v = b; v < e; ++v) {
+      glm::dvec3 s(0.0);
+      for (uint32_t k = around.offsets[v]; k < around.offsets[v + 1]; ++k) {
+        const uint32_t c = around.corners[k], f = c / 3;
+        if (f >= nf) continue;  // a trailing partial face (a list not of triples) has no normal
+        const uint32_t a = triangles[3 * f], bb = triangles[3 * f + 1], cc = triangles[3 * f + 2];
+        const glm::dvec3 pa = position(a), pb = position(bb), pc = position(cc);
+        const glm::dvec3 ab = pb - pa, ac = pc - pa, bc = pc - pb;
+        const glm::dvec3 fn = glm::cross(ab, ac);
+        const double len = glm::length(fn);
+        if (!(len > 0.0) || !std::isfinite(len)) continue;
+        const int corner = int(c % 3);
+        const double w = corner == 0 ? angle(ab, ac) : corner == 1 ? angle(bc, -ab) : angle(-ac, -bc);
+        s += w * (fn / len);
+      }
+      double len = glm::length(s);
+      if (len > 0.0 && std::isfinite(len)) {
+        sum[v] = s / len;
+      } else {
+        sum[v] = glm::dvec3(0, 0, 1);
+        if (valid) (*valid)[v] = 0;
+      }
+    }
+  });
+  return sum;
+}
 
 } // namespace
 
@@ -327,62 +369,12 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
 detail::ScratchVector<glm::dvec3> angleWeightedNormals(std::span<const glm::dvec3> positions,
                                                       std::span<const uint32_t> triangles,
                                                       std::vector<uint8_t>* valid, unsigned threads) {
-  return angleWeightedNormals(positions, triangles, cornerIndex(triangles, positions.size(), threads), valid, threads);
+  return angleWeightedNormals(
+      positions.size(), [&](uint32_t i) { return positions[i]; }, triangles,
+      cornerIndex(triangles, positions.size(), threads), valid, threads);
 }
 
-namespace {
 
-detail::ScratchVector<glm::dvec3> angleWeightedNormals(std::span<const glm::dvec3> positions,
-                                                      std::span<const uint32_t> triangles, const CornerIndex& around,
-                                                      std::vector<uint8_t>* valid, unsigned threads) {
-  const size_t nv = positions.size(), nf = triangles.size() / 3;
-  const unsigned tn = detail::resolveThreadCount(threads, std::max(nv, nf), 4096);
-  // The corner angle from the edge vectors: atan2(|a × b|, a · b) stays accurate near 0 and π.
-  auto angle = [](const glm::dvec3& a, const glm::dvec3& b) {
-    return std::atan2(glm::length(glm::cross(a, b)), glm::dot(a, b));
-  };
-  // Unit face normals (zero for a face without one: it contributes nothing), in parallel.
-  detail::ScratchVector<glm::dvec3> faceNormal(nf);
-  detail::parallelFor(nf, tn, [&](size_t b, size_t e) {
-    for (size_t f = b; f < e; ++f) {
-      const uint32_t* t = &triangles[3 * f];
-      glm::dvec3 fn = glm::cross(positions[t[1]] - positions[t[0]], positions[t[2]] - positions[t[0]]);
-      double len = glm::length(fn);
-      faceNormal[f] = len > 0.0 && std::isfinite(len) ? fn / len : glm::dvec3(0.0);
-    }
-  });
-  // Each vertex gathers its corners in ascending face order: the order (and so the sums, to
-  // the bit) of a face-order scatter, independent of the thread count.
-  detail::ScratchVector<glm::dvec3> sum(nv);  // every entry set below
-  if (valid) valid->assign(nv, 1);
-  detail::parallelFor(nv, tn, [&](size_t b, size_t e) {
-    for (size_t v = b; v < e; ++v) {
-      glm::dvec3 s(0.0);
-      for (uint32_t k = around.offsets[v]; k < around.offsets[v + 1]; ++k) {
-        const uint32_t c = around.corners[k], f = c / 3;
-        if (f >= nf) continue;  // a trailing partial face (a list not of triples) has no normal
-        const glm::dvec3& fn = faceNormal[f];
-        if (fn == glm::dvec3(0.0)) continue;
-        const uint32_t a = triangles[3 * f], bb = triangles[3 * f + 1], cc = triangles[3 * f + 2];
-        const glm::dvec3 ab = positions[bb] - positions[a], ac = positions[cc] - positions[a],
-                         bc = positions[cc] - positions[bb];
-        const int corner = int(c % 3);
-        const double w = corner == 0 ? angle(ab, ac) : corner == 1 ? angle(bc, -ab) : angle(-ac, -bc);
-        s += w * fn;
-      }
-      double len = glm::length(s);
-      if (len > 0.0 && std::isfinite(len)) {
-        sum[v] = s / len;
-      } else {
-        sum[v] = glm::dvec3(0, 0, 1);
-        if (valid) (*valid)[v] = 0;
-      }
-    }
-  });
-  return sum;
-}
-
-} // namespace
 
 Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
   try {
@@ -577,12 +569,9 @@ Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
                           " used by no face: zero curvature");
 
     // Normals: computed on the welded topology when missing, per vertex when broken.
-    detail::ScratchVector<glm::dvec3> wpos(n);
-    detail::parallelFor(n, te, [&](size_t b, size_t e) {
-      for (size_t v = b; v < e; ++v) wpos[v] = glm::dvec3(mesh.positions[v]);
-    });
     std::vector<uint8_t> valid;
-    const detail::ScratchVector<glm::dvec3> computed = angleWeightedNormals(wpos, wtris, around, &valid, options.threads);
+    const detail::ScratchVector<glm::dvec3> computed = angleWeightedNormals(
+        n, [&](uint32_t i) { return glm::dvec3(mesh.positions[i]); }, wtris, around, &valid, options.threads);
     if (mesh.normals.size() != n) {
       if (!mesh.normals.empty())
         addWarning(rep, "normal count does not match the vertex count: normals recomputed");
