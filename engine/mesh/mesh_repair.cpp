@@ -260,13 +260,13 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
   // partner and is skipped without touching the table.
   constexpr uint8_t kEarlierInCell = 1u << 6;
   auto facesNear = [&](const glm::dvec3& q, const glm::ivec3& c) {
-    uint8_t near = 0;
+    uint8_t faces = 0;
     for (int a = 0; a < 3; ++a) {
       const double frac = q[a] - double(c[a]);
-      if (frac < edge) near |= uint8_t(1u << (2 * a));
-      if (frac > 1.0 - edge) near |= uint8_t(1u << (2 * a + 1));
+      if (frac < edge) faces |= uint8_t(1u << (2 * a));
+      if (frac > 1.0 - edge) faces |= uint8_t(1u << (2 * a + 1));
     }
-    return near;
+    return faces;
   };
   detail::ScratchVector<uint64_t> keyOf(n);
   detail::ScratchVector<uint8_t> search(n);
