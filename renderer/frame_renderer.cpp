@@ -4,7 +4,9 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <future>
 #include <map>
+#include <system_error>
 
 #include "engine/scene/gpu_mesh.hpp"
 #include "engine/vk/transfer.hpp"
@@ -308,29 +310,71 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
   const VulkanContext& ctx = *impl_->ctx;
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
-  AR_TRY(ctx.submitAndWait([&](VkCommandBuffer cmd) {
-    if (before) before(cmd);
-    graph_->record(cmd);
-  }));
-  const auto t1 = Clock::now();
   RenderedFrame out;
   out.channels = std::move(recycled.channels);  // buffers only: every sample is written below
   out.styles = std::move(recycled.styles);
-  out.submitMilliseconds = std::chrono::duration<double, std::milli>(t1 - t0).count();
   out.width = config_.width;
   out.height = config_.height;
+  const size_t pixels = static_cast<size_t>(out.width) * out.height;
+  Impl& im = *impl_;
+  // The frame's planes and pictures sized while the graph runs: without a recycled frame
+  // (a process's first, a render farm's one-frame job) that is 370 MB of fresh memory at 1080p
+  // with every channel and style, zero-filled and faulted in on one thread, which the read-back
+  // below would otherwise pay after the device is done (the host waits idle meanwhile on a
+  // GPU). A recycled frame of this size needs nothing. What the read-back fills (as it decides
+  // below) is worked out here: the sizing thread reads nothing the recording touches.
+  std::vector<uint8_t> exportRead(im.exports.size()), pictureRead(im.styleOutputs.size());
+  bool unsized = out.channels.size() != im.exports.size() || out.styles.size() != im.styleOutputs.size();
+  for (size_t i = 0; i < im.exports.size(); ++i) {
+    exportRead[i] = im.exports[i].component < formatChannels(graph_->format(im.exports[i].image));
+    unsized = unsized || (exportRead[i] && out.channels[i].data.size() != pixels);
+  }
+  for (size_t i = 0; i < im.styleOutputs.size(); ++i) {
+    pictureRead[i] = formatChannels(graph_->format(im.styleOutputs[i].second)) >= 3;
+    unsized = unsized || (pictureRead[i] && out.styles[i].second.pixels.size() != 3 * pixels);
+  }
+  auto presize = [&]() -> Result<void> {
+    try {
+      out.channels.resize(im.exports.size());
+      for (size_t i = 0; i < im.exports.size(); ++i) {
+        out.channels[i].name = im.exports[i].channel;
+        if (exportRead[i]) out.channels[i].data.resize(pixels);
+      }
+      out.styles.resize(im.styleOutputs.size());
+      for (size_t i = 0; i < im.styleOutputs.size(); ++i) {
+        Image& pic = out.styles[i].second;
+        if (pictureRead[i] &&
+            (pic.width != out.width || pic.height != out.height || pic.channels != 3 || pic.pixels.size() != 3 * pixels))
+          pic = Image::filled(out.width, out.height, 3);
+      }
+      return {};
+    } catch (const std::bad_alloc&) {
+      return makeError(ErrorCode::OutOfMemory, "out of memory for the frame's read-back buffers");
+    }
+  };
+  std::future<Result<void>> sized;
+  if (unsized) {
+    try {
+      sized = std::async(std::launch::async, presize);
+    } catch (const std::system_error&) {  // no thread to spare: sized after the submission
+    }
+  }
+  const Result<void> submitted = ctx.submitAndWait([&](VkCommandBuffer cmd) {
+    if (before) before(cmd);
+    graph_->record(cmd);
+  });
+  const auto t1 = Clock::now();  // a sizing that outlasts the graph counts as read-back
+  const Result<void> ready = sized.valid() ? sized.get() : unsized ? presize() : Result<void>{};
+  if (!submitted) return submitted.error();
+  if (!ready) return ready.error();
+  out.submitMilliseconds = std::chrono::duration<double, std::milli>(t1 - t0).count();
   auto t = graph_->timings();
   if (!t) return t.error();
   out.timings = std::move(*t);
   for (const auto& p : out.timings) out.gpuMilliseconds += p.milliseconds;
 
-  const size_t pixels = static_cast<size_t>(out.width) * out.height;
   // Each image once, its channels and style picture split straight out of the mapped staging
   // memory, in the order of the exports.
-  Impl& im = *impl_;
-  out.channels.resize(im.exports.size());
-  for (size_t i = 0; i < im.exports.size(); ++i) out.channels[i].name = im.exports[i].channel;
-  out.styles.resize(im.styleOutputs.size());
   std::vector<uint32_t> done;
   std::vector<size_t> nonFinite;  // exported channels holding a NaN or an infinity
   auto readImage = [&](ImageHandle h) -> Result<void> {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <vector>
@@ -57,6 +58,69 @@ TEST_P(RealMeshFrame, EveryChannelIsFiniteAndInRange) {
       ASSERT_GE(v, -1e-6f) << styleName(s);
       ASSERT_LE(v, 1.0f + 1e-6f) << styleName(s);
     }
+}
+
+// render()'s `recycled` frame: its buffers are reused when they have the frame's sizes (every
+// sample overwritten: a recycled frame poisoned with NaN renders exactly what a fresh one does,
+// and render() refuses any NaN left behind), re-sized beside the graph's submission when they
+// have not (fewer channels, wrong sizes, a picture of another shape), and a fresh frame's
+// buffers are sized there too. All three give the fresh render, bit for bit.
+class FrameRecycling : public test::GpuTest {};
+
+TEST_F(FrameRecycling, RecycledFramesRenderWhatAFreshOneDoes) {
+  PrepareOptions po;
+  po.multiScaleLevels = static_cast<int>(StyleParams{}.levels);
+  auto mesh = prepareMesh(std::string(AR_SHARED_DATA_DIR) + "/meshes/spot.obj", po);
+  AR_ASSERT_OK(mesh);
+  FrameConfig cfg;
+  cfg.width = 64;
+  cfg.height = 48;
+  cfg.descriptor.alpha = mesh->autoAlpha;
+  auto fr = FrameRenderer::create(ctx(), *mesh, cfg);
+  AR_ASSERT_OK(fr);
+  auto cam = orbitCameraFit(mesh->positions, 64.0f / 48.0f, OrbitParams{});
+  AR_ASSERT_OK(cam);
+  (*fr)->setCamera(*cam);
+  auto fresh = (*fr)->render();
+  AR_ASSERT_OK(fresh);
+  ASSERT_FALSE(fresh->channels.empty());
+  ASSERT_FALSE(fresh->styles.empty());
+  auto expectSame = [&](const RenderedFrame& rf, const char* what) {
+    ASSERT_EQ(rf.channels.size(), fresh->channels.size()) << what;
+    for (size_t i = 0; i < rf.channels.size(); ++i) {
+      EXPECT_EQ(rf.channels[i].name, fresh->channels[i].name) << what;
+      ASSERT_EQ(rf.channels[i].data.size(), fresh->channels[i].data.size()) << what << " " << rf.channels[i].name;
+      EXPECT_EQ(std::memcmp(rf.channels[i].data.data(), fresh->channels[i].data.data(), rf.channels[i].data.size() * sizeof(float)), 0)
+          << what << " " << rf.channels[i].name;
+    }
+    ASSERT_EQ(rf.styles.size(), fresh->styles.size()) << what;
+    for (size_t i = 0; i < rf.styles.size(); ++i) {
+      EXPECT_EQ(rf.styles[i].first, fresh->styles[i].first) << what;
+      ASSERT_EQ(rf.styles[i].second.pixels.size(), fresh->styles[i].second.pixels.size()) << what;
+      EXPECT_EQ(rf.styles[i].second.width, fresh->styles[i].second.width) << what;
+      EXPECT_EQ(std::memcmp(rf.styles[i].second.pixels.data(), fresh->styles[i].second.pixels.data(),
+                            rf.styles[i].second.pixels.size() * sizeof(float)), 0)
+          << what << " " << styleName(rf.styles[i].first);
+    }
+  };
+  // Same sizes, every sample poisoned.
+  RenderedFrame poisoned = *fresh;
+  for (auto& c : poisoned.channels) std::fill(c.data.begin(), c.data.end(), std::numeric_limits<float>::quiet_NaN());
+  for (auto& [st, img] : poisoned.styles) std::fill(img.pixels.begin(), img.pixels.end(), std::numeric_limits<float>::quiet_NaN());
+  auto reused = (*fr)->render({}, std::move(poisoned));
+  AR_ASSERT_OK(reused);
+  expectSame(*reused, "reused");
+  // Wrong sizes: channels missing, a plane too short, a picture of another shape (same count).
+  RenderedFrame odd = *fresh;
+  odd.channels.resize(odd.channels.size() / 2);
+  odd.channels[0].data.resize(7, std::numeric_limits<float>::quiet_NaN());
+  odd.styles[0].second = Image::filled(48, 64, 3, std::numeric_limits<float>::quiet_NaN());
+  auto resized = (*fr)->render({}, std::move(odd));
+  AR_ASSERT_OK(resized);
+  expectSame(*resized, "resized");
+  auto again = (*fr)->render();
+  AR_ASSERT_OK(again);
+  expectSame(*again, "fresh again");
 }
 
 // render()'s read-back check: the component copied, and any NaN or infinity in it (wherever
