@@ -353,6 +353,8 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
     }
   };
   std::future<Result<void>> sized;
+  if (!unsized)  // the buffers fit: only the names to set (presize() sets them otherwise)
+    for (size_t i = 0; i < im.exports.size(); ++i) out.channels[i].name = im.exports[i].channel;
   if (unsized) {
     try {
       sized = std::async(std::launch::async, presize);

@@ -103,9 +103,12 @@ TEST_F(FrameRecycling, RecycledFramesRenderWhatAFreshOneDoes) {
           << what << " " << styleName(rf.styles[i].first);
     }
   };
-  // Same sizes, every sample poisoned.
+  // Same sizes, every sample poisoned, the names wrong.
   RenderedFrame poisoned = *fresh;
-  for (auto& c : poisoned.channels) std::fill(c.data.begin(), c.data.end(), std::numeric_limits<float>::quiet_NaN());
+  for (auto& c : poisoned.channels) {
+    std::fill(c.data.begin(), c.data.end(), std::numeric_limits<float>::quiet_NaN());
+    c.name = "stale";
+  }
   for (auto& [st, img] : poisoned.styles) std::fill(img.pixels.begin(), img.pixels.end(), std::numeric_limits<float>::quiet_NaN());
   auto reused = (*fr)->render({}, std::move(poisoned));
   AR_ASSERT_OK(reused);
