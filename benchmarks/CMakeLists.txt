@@ -1,7 +1,7 @@
 # Three targets:
 #  - ar-microbench: the Google Benchmark micro-benchmarks, one benchmarks/*_bench.cpp file each;
 #  - ar_opencv_peer + ar_bench_tests: the OpenCV CPU peer of SPEC.md sections 3-8 and its tests
-#    against the double reference of tests/support;
+#    against the double reference of tests/support, and the tests of the harness's /proc/stat reading;
 #  - ar-bench: the harness (benchmarks/ar_bench_main.cpp + benchmarks/harness/*.cpp) that times
 #    whole frames, the module's passes and the peer on the same G-buffer.
 find_package(benchmark REQUIRED CONFIG)
@@ -33,6 +33,7 @@ if(AR_BUILD_TESTS)
   include(GoogleTest)
   add_executable(ar_bench_tests
     ${CMAKE_CURRENT_SOURCE_DIR}/opencv_peer/test_opencv_peer.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/test_cpu_time.cpp
     ${AR_SOURCE_DIR}/tests/support/reference.cpp
     ${AR_SOURCE_DIR}/tests/support/random_gbuffer.cpp)
   target_link_libraries(ar_bench_tests PRIVATE ar_opencv_peer GTest::gtest GTest::gtest_main)

@@ -62,16 +62,23 @@ void BM_Curvature(benchmark::State& state) {
   ar::CurvatureOptions options;
   options.threads = unsigned(state.range(1));
   ar::bench::CpuTimes cpu;  // of the timed calls, summed
+  unsigned long long steal = 0, ticks = 0;  // the machine's, during the timed calls
   for (auto _ : state) {
     state.PauseTiming();
     ar::Mesh mesh = *source;
     const ar::bench::CpuTimes before = ar::bench::processCpuTimes();
+    const ar::bench::MachineTicks ticksBefore = ar::bench::machineTicks();
     state.ResumeTiming();
     auto r = ar::computeCurvatures(mesh, options);
     state.PauseTiming();
     const ar::bench::CpuTimes spent = ar::bench::processCpuTimes() - before;
+    const ar::bench::MachineTicks ticksAfter = ar::bench::machineTicks();
     cpu.userMs += spent.userMs;
     cpu.kernelMs += spent.kernelMs;
+    if (ticksAfter.total > ticksBefore.total) {
+      steal += ticksAfter.steal - ticksBefore.steal;
+      ticks += ticksAfter.total - ticksBefore.total;
+    }
     state.ResumeTiming();
     if (!r) {
       state.SkipWithError(r.error().describe().c_str());
@@ -83,6 +90,9 @@ void BM_Curvature(benchmark::State& state) {
   // zeroing of fresh pages on first touch).
   state.counters["user_ms"] = benchmark::Counter(cpu.userMs, benchmark::Counter::kAvgIterations);
   state.counters["kernel_ms"] = benchmark::Counter(cpu.kernelMs, benchmark::Counter::kAvgIterations);
+  // The share of the machine's CPU time the hypervisor took (steal, every vCPU) while the calls
+  // ran: in minutes where it is large, 2 threads are worth less than 2 cores.
+  if (ticks) state.counters["steal_pct"] = 100.0 * double(steal) / double(ticks);
   state.counters["vertices"] = double(source->vertexCount());
   state.counters["vertices/s"] =
       benchmark::Counter(double(source->vertexCount()), benchmark::Counter::kIsIterationInvariantRate);
