@@ -322,39 +322,39 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
   // with every channel and style, zero-filled and faulted in on one thread, which the read-back
   // below would otherwise pay after the device is done (the host waits idle meanwhile on a
   // GPU). A recycled frame of this size needs nothing. What the read-back fills (as it decides
-  // below) is worked out here: the sizing thread reads nothing the recording touches.
-  std::vector<uint8_t> exportRead(im.exports.size()), pictureRead(im.styleOutputs.size());
-  bool unsized = out.channels.size() != im.exports.size() || out.styles.size() != im.styleOutputs.size();
+  // below) is worked out here, and the lists and names set: the sizing thread touches only the
+  // buffers, and reads nothing the recording touches.
+  out.channels.resize(im.exports.size());
+  out.styles.resize(im.styleOutputs.size());
+  std::vector<uint8_t> planeWanted(im.exports.size()), pictureWanted(im.styleOutputs.size());
+  auto planeFits = [&](size_t i) { return !planeWanted[i] || out.channels[i].data.size() == pixels; };
+  auto pictureFits = [&](size_t i) {
+    const Image& pic = out.styles[i].second;
+    return !pictureWanted[i] ||
+           (pic.width == out.width && pic.height == out.height && pic.channels == 3 && pic.pixels.size() == 3 * pixels);
+  };
+  bool unsized = false;
   for (size_t i = 0; i < im.exports.size(); ++i) {
-    exportRead[i] = im.exports[i].component < formatChannels(graph_->format(im.exports[i].image));
-    unsized = unsized || (exportRead[i] && out.channels[i].data.size() != pixels);
+    out.channels[i].name = im.exports[i].channel;
+    planeWanted[i] = im.exports[i].component < formatChannels(graph_->format(im.exports[i].image));
+    unsized = unsized || !planeFits(i);
   }
   for (size_t i = 0; i < im.styleOutputs.size(); ++i) {
-    pictureRead[i] = formatChannels(graph_->format(im.styleOutputs[i].second)) >= 3;
-    unsized = unsized || (pictureRead[i] && out.styles[i].second.pixels.size() != 3 * pixels);
+    pictureWanted[i] = formatChannels(graph_->format(im.styleOutputs[i].second)) >= 3;
+    unsized = unsized || !pictureFits(i);
   }
   auto presize = [&]() -> Result<void> {
     try {
-      out.channels.resize(im.exports.size());
-      for (size_t i = 0; i < im.exports.size(); ++i) {
-        out.channels[i].name = im.exports[i].channel;
-        if (exportRead[i]) out.channels[i].data.resize(pixels);
-      }
-      out.styles.resize(im.styleOutputs.size());
-      for (size_t i = 0; i < im.styleOutputs.size(); ++i) {
-        Image& pic = out.styles[i].second;
-        if (pictureRead[i] &&
-            (pic.width != out.width || pic.height != out.height || pic.channels != 3 || pic.pixels.size() != 3 * pixels))
-          pic = Image::filled(out.width, out.height, 3);
-      }
+      for (size_t i = 0; i < im.exports.size(); ++i)
+        if (!planeFits(i)) out.channels[i].data.resize(pixels);
+      for (size_t i = 0; i < im.styleOutputs.size(); ++i)
+        if (!pictureFits(i)) out.styles[i].second = Image::filled(out.width, out.height, 3);
       return {};
     } catch (const std::bad_alloc&) {
       return makeError(ErrorCode::OutOfMemory, "out of memory for the frame's read-back buffers");
     }
   };
   std::future<Result<void>> sized;
-  if (!unsized)  // the buffers fit: only the names to set (presize() sets them otherwise)
-    for (size_t i = 0; i < im.exports.size(); ++i) out.channels[i].name = im.exports[i].channel;
   if (unsized) {
     try {
       sized = std::async(std::launch::async, presize);
@@ -393,9 +393,7 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
                              for (size_t i = 0; i < im.exports.size(); ++i) {
                                const auto& e = im.exports[i];
                                if (e.image.index != h.index || e.component >= comps) continue;
-                               std::vector<float>& d = out.channels[i].data;
-                               d.resize(pixels);
-                               planes[e.component] = d.data();
+                               planes[e.component] = out.channels[i].data.data();  // sized by presize()
                                fed.push_back(i);
                              }
                              float* rgb = nullptr;  // the first style picture of this image
@@ -403,10 +401,6 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
                              for (size_t i = 0; i < im.styleOutputs.size(); ++i) {
                                const auto& [style, sh] = im.styleOutputs[i];
                                if (sh.index != h.index || comps < 3) continue;
-                               Image& pic = out.styles[i].second;
-                               if (pic.width != out.width || pic.height != out.height || pic.channels != 3 ||
-                                   pic.pixels.size() != 3 * pixels)
-                                 pic = Image::filled(out.width, out.height, 3);
                                out.styles[i].first = style;
                                if (!rgb) rgb = out.styles[i].second.pixels.data();
                                pictures.push_back(i);

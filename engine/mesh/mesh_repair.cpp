@@ -309,7 +309,7 @@ std::vector<uint32_t> weldPositions(const std::vector<glm::vec3>& positions, dou
   // the same runs whatever the thread count (only their slots may differ).
   detail::parallelChunks(cells.size(), tn, [&](unsigned, size_t, size_t rb, size_t re) {
     size_t b = rb;
-    while (b > 0 && b < re && cells[b].key == cells[b - 1].key) ++b;  // began in an earlier range
+    while (b > 0 && b < re && cells[b].key == cells[b - 1].key) ++b;  // began in an earlier chunk
     while (b < re) {
       size_t e = b + 1;
       for (; e < cells.size() && cells[e].key == cells[b].key; ++e) search[cells[e].index] |= kEarlierInCell;
@@ -373,8 +373,6 @@ detail::ScratchVector<glm::dvec3> angleWeightedNormals(std::span<const glm::dvec
       positions.size(), [&](uint32_t i) { return positions[i]; }, triangles,
       cornerIndex(triangles, positions.size(), threads), valid, threads);
 }
-
-
 
 Result<void> repairMesh(Mesh& mesh, const RepairOptions& options) {
   try {
