@@ -698,12 +698,15 @@ Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh, unsigned threads) {
     w.cornerOffsets = std::move(around.offsets);
     w.corners = std::move(around.corners);
     // Vertex adjacency from the corners: each chunk of vertices lists its neighbours on its
-    // own, then the lists are laid end to end.
+    // own, then the lists are laid end to end. A list reserves its chunk's bound (two per
+    // corner) so that it never grows by copying: untouched capacity costs no page, a copy
+    // faults every page twice (one chunk for one thread: the whole 53 MB list at 2.2M vertices).
     const detail::ChunkPlan listChunks = detail::chunkPlan(m, tm);
-    std::vector<std::vector<uint32_t>> lists(listChunks.count());  // per chunk of vertices
+    std::vector<detail::ScratchVector<uint32_t>> lists(listChunks.count());  // per chunk of vertices
     w.neighbourOffsets.resize(m + 1);
     w.neighbourOffsets[0] = 0;
     detail::parallelChunks(m, tm, [&](unsigned, size_t chunk, size_t b, size_t e) {
+      lists[chunk].reserve(2 * size_t(w.cornerOffsets[e] - w.cornerOffsets[b]));
       std::vector<uint32_t> nb;
       for (size_t i = b; i < e; ++i) {
         nb.clear();
@@ -719,11 +722,15 @@ Result<WeldedMesh> buildWeldedMesh(const Mesh& mesh, unsigned threads) {
       }
     });
     for (size_t i = 0; i < m; ++i) w.neighbourOffsets[i + 1] += w.neighbourOffsets[i];
-    w.neighbours.resize(w.neighbourOffsets[m]);
-    detail::parallelFor(listChunks.count(), tm, [&](size_t kb, size_t ke) {
-      for (size_t k = kb; k < ke; ++k)
-        std::copy(lists[k].begin(), lists[k].end(), w.neighbours.begin() + w.neighbourOffsets[listChunks.begin(k)]);
-    });
+    if (lists.size() == 1) {
+      w.neighbours = std::move(lists[0]);  // already in place
+    } else {
+      w.neighbours.resize(w.neighbourOffsets[m]);
+      detail::parallelFor(listChunks.count(), tm, [&](size_t kb, size_t ke) {
+        for (size_t k = kb; k < ke; ++k)
+          std::copy(lists[k].begin(), lists[k].end(), w.neighbours.begin() + w.neighbourOffsets[listChunks.begin(k)]);
+      });
+    }
     return w;
   } catch (const std::bad_alloc&) {
     return makeError(ErrorCode::OutOfMemory, "out of memory while building the welded mesh");
