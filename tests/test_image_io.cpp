@@ -17,6 +17,7 @@
 #include <random>
 
 #include "engine/image/exr_writer.hpp"
+#include "engine/image/exr_zip_chunk.hpp"
 #include "engine/image/image_io.hpp"
 #include "tests/support/random_gbuffer.hpp"
 
@@ -365,6 +366,87 @@ TEST_F(ImageIo, ExrZipFramesDecodeExactlyForAnyThreadCount) {
     }
   }
   setExrWriterThreads(0);
+}
+
+// A chunk in which every channel holds one value is not deflated again when the encoder's last
+// such chunk had the same shape and values: its payload is reused. The payload of every chunk
+// must still be the one a fresh encoder gives it, whatever came before: a chunk that differs in
+// one sample (the last of its last line and channel), in the sign of zero, in a NaN's payload,
+// in its line count (a file's last chunk) or its width must be encoded for itself.
+TEST(ExrZipChunk, AUniformChunksPayloadIsReusedOnlyForTheSameChunk) {
+  using detail::ExrZipChunkEncoder;
+  const uint32_t w = 53, h = 16;
+  const auto plane = [&](uint32_t bits, uint32_t width) {
+    std::vector<float> p(size_t(width) * h);
+    for (auto& x : p) std::memcpy(&x, &bits, 4);
+    return p;
+  };
+  const uint32_t one = 0x3f800000u, zero = 0u, minusZero = 0x80000000u, nanA = 0x7fc00000u, nanB = 0x7fc00001u;
+  std::vector<float> a = plane(one, w), b = plane(zero, w);
+  std::vector<float> bLastDiffers = b;
+  bLastDiffers.back() = 1e-30f;
+  std::vector<float> bMinus = plane(minusZero, w), nan1 = plane(nanA, w), nan2 = plane(nanB, w);
+  std::vector<float> aWide = plane(one, w + 1), bWide = plane(zero, w + 1);
+  struct Chunk {
+    std::vector<const float*> channels;
+    uint32_t width, y1;
+  };
+  const std::vector<Chunk> sequence = {
+      {{a.data(), b.data()}, w, h},          // deflated and kept
+      {{a.data(), b.data()}, w, h},          // reused
+      {{a.data(), bLastDiffers.data()}, w, h},
+      {{a.data(), b.data()}, w, h},
+      {{a.data(), bMinus.data()}, w, h},
+      {{a.data(), b.data()}, w, h - 8},      // a last chunk of 8 lines
+      {{a.data(), b.data()}, w, h},
+      {{aWide.data(), bWide.data()}, w + 1, h},
+      {{a.data(), nan1.data()}, w, h},
+      {{a.data(), nan2.data()}, w, h},
+      {{a.data(), b.data(), b.data()}, w, h},
+      {{a.data(), b.data()}, w, h},
+  };
+  auto reusing = ExrZipChunkEncoder::create(1);
+  ASSERT_TRUE(reusing) << reusing.error().describe();
+  std::vector<uint8_t> got, want;
+  for (size_t i = 0; i < sequence.size(); ++i) {
+    const Chunk& c = sequence[i];
+    auto fresh = ExrZipChunkEncoder::create(1);
+    ASSERT_TRUE(fresh);
+    const bool wantStream = fresh->encode(c.channels, c.width, 0, c.y1, want);
+    const bool gotStream = reusing->encode(c.channels, c.width, 0, c.y1, got);
+    EXPECT_EQ(gotStream, wantStream) << "chunk " << i;
+    EXPECT_TRUE(got == want) << "chunk " << i << " got another chunk's payload";
+  }
+}
+
+// A frame with uniform bands (as a frame's background above and below the object) of different
+// values decodes to the same bits, for ZIP (16-line chunks) and ZIPS (1 line).
+TEST_F(ImageIo, ExrZipFramesWithUniformBandsDecodeExactly) {
+  ExrFrame f;
+  f.width = 40;
+  f.height = 70;
+  const size_t n = size_t(f.width) * f.height;
+  const uint32_t bands[] = {0u, 0x80000000u, 0x7fc00000u, 0x7fc00001u, 0x3f800000u};
+  ExrChannel c{"depth", std::vector<float>(n)}, d{"mask", std::vector<float>(n, 0.0f)};
+  for (size_t i = 0; i < n; ++i) {
+    const size_t y = i / f.width;
+    std::memcpy(&c.data[i], &bands[(y / 13) % std::size(bands)], 4);
+  }
+  const std::vector<float> noise = randomBits(size_t(f.width) * 5, 5);
+  std::copy(noise.begin(), noise.end(), c.data.begin() + 32 * f.width);  // lines 32..36 differ
+  f.channels = {c, d};
+  for (ExrCompression comp : {ExrCompression::Zip, ExrCompression::Zips}) {
+    f.compression = comp;
+    const std::string p = path(std::string("bands_") + exrCompressionName(comp) + ".exr");
+    ASSERT_TRUE(writeExrFrame(p, f));
+    auto back = readExrFrame(p);
+    ASSERT_TRUE(back) << back.error().describe();
+    for (const auto& ch : f.channels) {
+      const ExrChannel* bch = back->channel(ch.name);
+      ASSERT_NE(bch, nullptr);
+      EXPECT_TRUE(sameBits(bch->data, ch.data)) << exrCompressionName(comp) << ": " << ch.name;
+    }
+  }
 }
 
 // A chunk that deflate cannot shrink is stored unpacked (OpenEXR's readers take a chunk of its

@@ -18,7 +18,9 @@ Result<ExrZipChunkEncoder> ExrZipChunkEncoder::create(int level) {
 
 ExrZipChunkEncoder::ExrZipChunkEncoder(ExrZipChunkEncoder&& o) noexcept
     : compressor_(std::exchange(o.compressor_, nullptr)), packed_(std::move(o.packed_)), split_(std::move(o.split_)),
-      predicted_(std::move(o.predicted_)) {}
+      predicted_(std::move(o.predicted_)), row_(std::move(o.row_)), key_(std::move(o.key_)),
+      uniformKeyOfPayload_(std::move(o.uniformKeyOfPayload_)), uniformPayload_(std::move(o.uniformPayload_)),
+      uniformIsStream_(o.uniformIsStream_) {}
 
 ExrZipChunkEncoder& ExrZipChunkEncoder::operator=(ExrZipChunkEncoder&& o) noexcept {
   if (this != &o) {
@@ -27,6 +29,11 @@ ExrZipChunkEncoder& ExrZipChunkEncoder::operator=(ExrZipChunkEncoder&& o) noexce
     packed_ = std::move(o.packed_);
     split_ = std::move(o.split_);
     predicted_ = std::move(o.predicted_);
+    row_ = std::move(o.row_);
+    key_ = std::move(o.key_);
+    uniformKeyOfPayload_ = std::move(o.uniformKeyOfPayload_);
+    uniformPayload_ = std::move(o.uniformPayload_);
+    uniformIsStream_ = o.uniformIsStream_;
   }
   return *this;
 }
@@ -55,8 +62,48 @@ namespace {
 
 } // namespace
 
+bool ExrZipChunkEncoder::uniformKey(std::span<const float* const> channels, uint32_t width, uint32_t y0, uint32_t y1) {
+  key_.assign({width, y1 - y0, uint32_t(channels.size())});
+  row_.resize(width);
+  const size_t rowBytes = size_t(width) * sizeof(float);
+  for (const float* c : channels) {
+    uint32_t bits;  // compared as bits: −0 and +0 or two NaNs pack to different bytes
+    std::memcpy(&bits, c + size_t(y0) * width, sizeof bits);
+    std::fill(row_.begin(), row_.end(), bits);
+    for (uint32_t y = y0; y < y1; ++y)
+      if (std::memcmp(c + size_t(y) * width, row_.data(), rowBytes) != 0) return false;
+    key_.push_back(bits);
+  }
+  return true;
+}
+
 bool ExrZipChunkEncoder::encode(std::span<const float* const> channels, uint32_t width, uint32_t y0, uint32_t y1,
                                 std::vector<uint8_t>& out) {
+  const size_t rowBytes = size_t(width) * sizeof(float);
+  const size_t n = size_t(y1 - y0) * channels.size() * rowBytes;
+  if (n == 0) {
+    out.clear();
+    return false;
+  }
+  // A chunk in which each channel holds one value (a band of background above or below the
+  // object) packs to the same bytes as the last such chunk with the same values and shape, and
+  // libdeflate takes as long over it as over the object's chunks: its payload is copied.
+  const bool uniform = uniformKey(channels, width, y0, y1);
+  if (uniform && key_ == uniformKeyOfPayload_) {
+    out = uniformPayload_;
+    return uniformIsStream_;
+  }
+  const bool stream = encodePacked(channels, width, y0, y1, out);
+  if (uniform) {
+    uniformKeyOfPayload_.swap(key_);
+    uniformPayload_ = out;
+    uniformIsStream_ = stream;
+  }
+  return stream;
+}
+
+bool ExrZipChunkEncoder::encodePacked(std::span<const float* const> channels, uint32_t width, uint32_t y0,
+                                      uint32_t y1, std::vector<uint8_t>& out) {
   const size_t rowBytes = size_t(width) * sizeof(float);
   const size_t n = size_t(y1 - y0) * channels.size() * rowBytes;
   packed_.resize(n);
@@ -66,10 +113,6 @@ bool ExrZipChunkEncoder::encode(std::span<const float* const> channels, uint32_t
       std::memcpy(p, c + size_t(y) * width, rowBytes);
       p += rowBytes;
     }
-  if (n == 0) {
-    out.clear();
-    return false;
-  }
   split_.resize(n);
   predicted_.resize(n);
   splitBytes(packed_.data(), n, split_.data(), split_.data() + (n + 1) / 2);

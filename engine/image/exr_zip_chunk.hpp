@@ -36,14 +36,24 @@ class ExrZipChunkEncoder {
 
   /// The payload of the chunk of lines [y0, y1) of `channels` (each width·height floats, row 0 =
   /// top, in the file's channel order) into `out` (resized to the payload). Returns true when the
-  /// payload is a zlib stream, false when it is the unpacked bytes.
+  /// payload is a zlib stream, false when it is the unpacked bytes. A chunk in which every channel
+  /// holds a single value (bit for bit) and whose shape and values match the last such chunk this
+  /// encoder deflated gets that chunk's payload again, not a second deflate: the same bytes.
   bool encode(std::span<const float* const> channels, uint32_t width, uint32_t y0, uint32_t y1,
               std::vector<uint8_t>& out);
 
  private:
   ExrZipChunkEncoder() = default;
+  // Whether the chunk is uniform; if so key_ = {width, lines, channel count, each channel's bits}.
+  bool uniformKey(std::span<const float* const> channels, uint32_t width, uint32_t y0, uint32_t y1);
+  bool encodePacked(std::span<const float* const> channels, uint32_t width, uint32_t y0, uint32_t y1,
+                    std::vector<uint8_t>& out);
   libdeflate_compressor* compressor_ = nullptr;
   std::vector<uint8_t> packed_, split_, predicted_;
+  std::vector<uint32_t> row_, key_;  // scratch of uniformKey()
+  std::vector<uint32_t> uniformKeyOfPayload_;  // the last uniform chunk deflated, and its payload
+  std::vector<uint8_t> uniformPayload_;
+  bool uniformIsStream_ = false;
 };
 
 } // namespace ar::detail
