@@ -315,8 +315,9 @@ bool sameBits(const std::vector<float>& a, const std::vector<float>& b) {
 
 } // namespace
 
-// ZIP and ZIPS chunks are encoded by the module (libdeflate) inside OpenEXR's container; the
-// file must decode, through OpenEXR's own reader, to the same bits for any writer thread count,
+// ZIP and ZIPS chunks are encoded by the module (level 1: RunDeflater; others: libdeflate)
+// inside OpenEXR's container; the file must decode, through OpenEXR's own reader (zlib), to the
+// same bits for any writer thread count,
 // with channels given out of name order, a height that is no multiple of ZIP's 16 lines, a
 // channel name too long for OpenEXR 1.x files, and bit patterns of every kind (NaN, ±inf,
 // subnormals, −0) in one channel. The chunks are encoded independently, so the file itself must
@@ -339,12 +340,14 @@ TEST_F(ImageIo, ExrZipFramesDecodeExactlyForAnyThreadCount) {
   for (size_t k = 0; k < std::size(specials); ++k) std::memcpy(&raw.data[k * 97 % n], &specials[k], 4);
   f.channels = {smooth, raw, zeros, noisy};
   f.attributes = {{"ar.sigma", 2.0f}};
-  for (ExrCompression c : {ExrCompression::Zip, ExrCompression::Zips}) {
+  for (ExrCompression c : {ExrCompression::Zip, ExrCompression::Zips})
+  for (int level : {1, 6}) {  // the module's RunDeflater, libdeflate
     f.compression = c;
+    f.zipLevel = level;
     std::vector<char> first;
     for (int threads : {0, 1, 2, 3}) {
       setExrWriterThreads(threads);
-      const std::string p = path(std::string(exrCompressionName(c)) + std::to_string(threads) + ".exr");
+      const std::string p = path(std::string(exrCompressionName(c)) + std::to_string(level) + "_" + std::to_string(threads) + ".exr");
       auto written = writeExrFrame(p, f);
       ASSERT_TRUE(written) << exrCompressionName(c) << " threads " << threads << ": " << written.error().describe();
       auto back = readExrFrame(p);

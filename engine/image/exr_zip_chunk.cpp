@@ -11,6 +11,7 @@ Result<ExrZipChunkEncoder> ExrZipChunkEncoder::create(int level) {
   if (level < 1 || level > 12)
     return makeError(ErrorCode::InvalidArgument, "EXR deflate level " + std::to_string(level) + " is outside 1..12");
   ExrZipChunkEncoder e;
+  if (level == 1) return e;  // the module's RunDeflater
   e.compressor_ = libdeflate_alloc_compressor(level);
   if (!e.compressor_) return makeError(ErrorCode::OutOfMemory, "no memory for an EXR chunk compressor");
   return e;
@@ -18,7 +19,7 @@ Result<ExrZipChunkEncoder> ExrZipChunkEncoder::create(int level) {
 
 ExrZipChunkEncoder::ExrZipChunkEncoder(ExrZipChunkEncoder&& o) noexcept
     : compressor_(std::exchange(o.compressor_, nullptr)), packed_(std::move(o.packed_)), split_(std::move(o.split_)),
-      predicted_(std::move(o.predicted_)), row_(std::move(o.row_)), key_(std::move(o.key_)),
+      predicted_(std::move(o.predicted_)), runs_(std::move(o.runs_)), row_(std::move(o.row_)), key_(std::move(o.key_)),
       uniformKeyOfPayload_(std::move(o.uniformKeyOfPayload_)), uniformPayload_(std::move(o.uniformPayload_)),
       uniformIsStream_(o.uniformIsStream_) {}
 
@@ -29,6 +30,7 @@ ExrZipChunkEncoder& ExrZipChunkEncoder::operator=(ExrZipChunkEncoder&& o) noexce
     packed_ = std::move(o.packed_);
     split_ = std::move(o.split_);
     predicted_ = std::move(o.predicted_);
+    runs_ = std::move(o.runs_);
     row_ = std::move(o.row_);
     key_ = std::move(o.key_);
     uniformKeyOfPayload_ = std::move(o.uniformKeyOfPayload_);
@@ -119,7 +121,10 @@ bool ExrZipChunkEncoder::encodePacked(std::span<const float* const> channels, ui
   predictBytes(split_.data(), n, predicted_.data());
   // Deflated into split_ (free again by then), at most n − 1 bytes: a stream as large as the
   // chunk loses to the unpacked bytes. `out` gets the payload's exact size, no scratch capacity.
-  const size_t z = libdeflate_zlib_compress(compressor_, predicted_.data(), n, split_.data(), n - 1);
+  // Level 1: distance 2·width is the same line of the channel before, in either half (gray
+  // styles' R, G and B lines match there).
+  const size_t z = compressor_ ? libdeflate_zlib_compress(compressor_, predicted_.data(), n, split_.data(), n - 1)
+                               : runs_.zlibCompress(predicted_.data(), n, split_.data(), n - 1, 2 * size_t(width));
   if (z == 0) {
     out.assign(packed_.begin(), packed_.end());
     return false;

@@ -2,7 +2,8 @@
 /// @file exr_zip_chunk.hpp
 /// The pixel data of one OpenEXR ZIP or ZIPS chunk of float32 channels, encoded the way
 /// OpenEXR's own writer lays it out, with libdeflate in place of zlib (several times faster at
-/// the same level; OpenEXR 3.2 made the same switch). The container (header, offset table) is
+/// the same level; OpenEXR 3.2 made the same switch), or at level 1 with the module's RunDeflater
+/// (deflate_runs.hpp). The container (header, offset table) is
 /// still written by OpenEXR's core library (exr_writer.cpp).
 ///
 /// A chunk holds the lines y0..y1−1; each line holds every channel in the file's channel order
@@ -18,6 +19,7 @@
 #include <vector>
 
 #include "engine/core/result.hpp"
+#include "engine/image/deflate_runs.hpp"
 
 struct libdeflate_compressor;
 
@@ -26,7 +28,9 @@ namespace ar::detail {
 /// Encodes chunks for one thread; move-only (it owns a libdeflate compressor and scratch).
 class ExrZipChunkEncoder {
  public:
-  /// `level`: deflate level 1 (fastest) to 12 (libdeflate's smallest).
+  /// `level`: deflate level 1 (fastest: the module's RunDeflater, whose files come out about as
+  /// large as libdeflate's level 1, in a third of the time) or 2 to 12 (libdeflate's levels; 12
+  /// its smallest).
   static Result<ExrZipChunkEncoder> create(int level);
   ExrZipChunkEncoder(ExrZipChunkEncoder&& o) noexcept;
   ExrZipChunkEncoder& operator=(ExrZipChunkEncoder&& o) noexcept;
@@ -50,6 +54,7 @@ class ExrZipChunkEncoder {
                     std::vector<uint8_t>& out);
   libdeflate_compressor* compressor_ = nullptr;
   std::vector<uint8_t> packed_, split_, predicted_;
+  RunDeflater runs_;  // level 1
   std::vector<uint32_t> row_, key_;  // scratch of uniformKey()
   std::vector<uint32_t> uniformKeyOfPayload_;  // the last uniform chunk deflated, and its payload
   std::vector<uint8_t> uniformPayload_;

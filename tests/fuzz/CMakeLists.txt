@@ -27,6 +27,7 @@ set(AR_LOADER_SOURCES
   ${AR_ROOT}/engine/image/atomic_write.cpp
   ${AR_ROOT}/engine/image/exr_writer.cpp
   ${AR_ROOT}/engine/image/exr_zip_chunk.cpp
+  ${AR_ROOT}/engine/image/deflate_runs.cpp
   ${AR_ROOT}/engine/styles/textures.cpp
   ${AR_ROOT}/tests/support/loader_seeds.cpp)
 add_library(ar_loaders STATIC ${AR_LOADER_SOURCES})
