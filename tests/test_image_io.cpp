@@ -195,6 +195,79 @@ TEST_F(ImageIo, Png8RoundTripWithinHalfCode) {
   }
 }
 
+// Every sample of a PNG as stored (big-endian for 16 bits), read with plain libpng; empty when
+// libpng refuses the file.
+static std::vector<unsigned> storedSamples(const std::string& path, uint32_t& w, uint32_t& h, int& colorType, int& depth) {
+  FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f) return {};
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  std::vector<unsigned> out;
+  std::vector<png_byte> row;
+  if (!setjmp(png_jmpbuf(png))) {
+    png_init_io(png, f);
+    png_read_info(png, info);
+    w = png_get_image_width(png, info);
+    h = png_get_image_height(png, info);
+    colorType = png_get_color_type(png, info);
+    depth = png_get_bit_depth(png, info);
+    row.resize(png_get_rowbytes(png, info));
+    for (uint32_t y = 0; y < h; ++y) {
+      png_read_row(png, row.data(), nullptr);
+      if (depth == 16)
+        for (size_t i = 0; i + 1 < row.size(); i += 2) out.push_back(unsigned(row[i]) << 8 | row[i + 1]);
+      else
+        out.insert(out.end(), row.begin(), row.end());
+    }
+    png_read_end(png, nullptr);
+  } else {
+    out.clear();
+  }
+  png_destroy_read_struct(&png, &info, nullptr);
+  std::fclose(f);
+  return out;
+}
+
+// Level 1 is the module's own PNG writer (Sub filter, RunDeflater): for every colour type and
+// both depths it must store the samples libpng's writer stores at level 6, as read back by plain
+// libpng (which checks every chunk's CRC and the zlib stream), for odd shapes, a flat picture and
+// noise whose stream spans several IDAT chunks of 1 MiB.
+TEST_F(ImageIo, PngLevel1StoresWhatLibpngStores) {
+  struct Case {
+    uint32_t w, h, channels;
+    bool flat;
+  };
+  for (const Case c : {Case{7, 5, 1, false}, Case{9, 4, 2, false}, Case{1, 1, 3, false}, Case{13, 6, 4, false},
+                       Case{300, 200, 3, true}, Case{700, 500, 4, false}})
+    for (int depth : {8, 16}) {
+      SCOPED_TRACE(std::to_string(c.w) + "x" + std::to_string(c.h) + "x" + std::to_string(c.channels) + ", depth " +
+                   std::to_string(depth));
+      Image img = randomImage(c.w, c.h, c.channels, 7 * c.w + c.channels);
+      if (c.flat)
+        for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = (i / (3 * 40)) % 2 ? 0.25f : 0.75f;
+      const auto write = depth == 8 ? writePng8 : writePng16;
+      ASSERT_TRUE(write(path("l1.png"), img, true, 1));
+      ASSERT_TRUE(write(path("l6.png"), img, true, 6));
+      uint32_t w1 = 0, h1 = 0, w6 = 0, h6 = 0;
+      int t1 = -1, d1 = -1, t6 = -2, d6 = -2;
+      const std::vector<unsigned> s1 = storedSamples(path("l1.png"), w1, h1, t1, d1);
+      const std::vector<unsigned> s6 = storedSamples(path("l6.png"), w6, h6, t6, d6);
+      ASSERT_FALSE(s6.empty());
+      EXPECT_EQ(w1, w6);
+      EXPECT_EQ(h1, h6);
+      EXPECT_EQ(t1, t6);
+      EXPECT_EQ(d1, d6);
+      EXPECT_TRUE(s1 == s6) << "the level-1 file stores other samples (or libpng refused it)";
+      if (c.w == 700 && depth == 16) {
+        EXPECT_GT(fs::file_size(path("l1.png")), size_t{2} << 20) << "spans IDAT chunks";
+      }
+      if (c.flat) {  // runs of zeros after the Sub filter: under a twentieth of the samples' bytes
+        EXPECT_LT(fs::file_size(path("l1.png")), size_t(c.w) * c.h * c.channels * size_t(depth / 8) / 20);
+      }
+    }
+  EXPECT_EQ(listing(), (std::vector<std::string>{"l1.png", "l6.png"}));
+}
+
 // The 8-bit sRGB path looks the code up in a step table instead of a pow per sample; it must
 // give, for every float, the code of the formula: quantize(srgbEncode(v)) rounded to nearest.
 // Checked on random values, on the floats next to every step (where a table can be off by

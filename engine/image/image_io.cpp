@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cmath>
 #include <csetjmp>
 #include <cstdio>
@@ -11,7 +12,9 @@
 #include <fstream>
 #include <vector>
 
+#include <libdeflate.h>
 #include <png.h>
+#include <unistd.h>
 
 #include <OpenEXR/ImfChannelList.h>
 #include <OpenEXR/ImfFrameBuffer.h>
@@ -19,6 +22,7 @@
 #include <OpenEXR/ImfInputFile.h>
 
 #include "engine/image/atomic_write.hpp"
+#include "engine/image/deflate_runs.hpp"
 
 namespace ar {
 
@@ -367,6 +371,49 @@ bool writePngCore(PngState& st, const Image& img, int bitDepth, int zlibLevel) {
   return true;
 }
 
+// Level 1: the file is assembled here (signature, IHDR, IDAT chunks, IEND, as libpng writes it
+// with no optional chunk) from rows under PNG's Sub filter, deflated by RunDeflater with the row
+// above as its far distance: on ar-dump's pictures about a third of zlib level 1's time, and the
+// files no larger (docs/PERFORMANCE.md). The other levels go through libpng.
+void appendPngChunk(std::vector<uint8_t>& out, const char* type, const uint8_t* data, size_t n) {
+  const auto be32 = [&](uint32_t v) {
+    for (int s = 24; s >= 0; s -= 8) out.push_back(uint8_t(v >> s));
+  };
+  be32(uint32_t(n));
+  const size_t start = out.size();
+  out.insert(out.end(), type, type + 4);
+  out.insert(out.end(), data, data + n);
+  be32(uint32_t(libdeflate_crc32(0, out.data() + start, n + 4)));
+}
+
+std::vector<uint8_t> pngFileLevel1(const std::vector<png_byte>& rows, const Image& img, int bitDepth, size_t rowBytes) {
+  const size_t bpp = size_t(img.channels) * size_t(bitDepth / 8), stride = rowBytes + 1;
+  std::vector<uint8_t> filtered(stride * img.height);
+  for (size_t y = 0; y < img.height; ++y) {
+    const uint8_t* r = rows.data() + y * rowBytes;
+    uint8_t* o = filtered.data() + y * stride;
+    o[0] = 1;  // Sub: each byte minus the byte one pixel to its left
+    std::memcpy(o + 1, r, std::min(bpp, rowBytes));
+    for (size_t i = bpp; i < rowBytes; ++i) o[1 + i] = uint8_t(r[i] - r[i - bpp]);
+  }
+  // Room for the stored form (5 bytes per block of 65535), which RunDeflater falls back to.
+  std::vector<uint8_t> z(filtered.size() + 6 * (filtered.size() / 65535 + 1) + 64);
+  detail::RunDeflater deflater;
+  z.resize(deflater.zlibCompress(filtered.data(), filtered.size(), z.data(), z.size(), stride));
+  std::vector<uint8_t> file = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  file.reserve(z.size() + 64 + z.size() / (1 << 20) * 12);
+  static constexpr uint8_t kTypes[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
+                                       PNG_COLOR_TYPE_RGB_ALPHA};
+  const uint8_t ihdr[13] = {uint8_t(img.width >> 24), uint8_t(img.width >> 16), uint8_t(img.width >> 8), uint8_t(img.width),
+                            uint8_t(img.height >> 24), uint8_t(img.height >> 16), uint8_t(img.height >> 8), uint8_t(img.height),
+                            uint8_t(bitDepth), kTypes[img.channels - 1], 0, 0, 0};
+  appendPngChunk(file, "IHDR", ihdr, sizeof ihdr);
+  constexpr size_t kIdat = size_t{1} << 20;  // bytes per IDAT chunk
+  for (size_t at = 0; at < z.size(); at += kIdat) appendPngChunk(file, "IDAT", z.data() + at, std::min(kIdat, z.size() - at));
+  appendPngChunk(file, "IEND", nullptr, 0);
+  return file;
+}
+
 Result<void> writePng(const std::string& path, const Image& img, bool encode, int bitDepth, int zlibLevel) {
   if (zlibLevel < -1 || zlibLevel > 9) return makeError(ErrorCode::InvalidArgument, "PNG zlib level must be -1..9");
   if (!img.valid() || img.channels > 4)
@@ -407,6 +454,33 @@ Result<void> writePng(const std::string& path, const Image& img, bool encode, in
   auto temp = createTempSibling(path);
   if (!temp) return temp.error();
   TempFile tf = *temp;
+  if (zlibLevel == 1) {
+    std::vector<uint8_t> file;
+    try {
+      file = pngFileLevel1(st.data, img, bitDepth, rowBytes);
+    } catch (const std::bad_alloc&) {
+      discardTempFile(tf);
+      return makeError(ErrorCode::OutOfMemory, "writing PNG '" + path + "': out of memory");
+    }
+    for (size_t at = 0; at < file.size();) {
+      const ssize_t w = ::write(tf.fd, file.data() + at, file.size() - at);
+      if (w < 0 && errno == EINTR) continue;
+      if (w <= 0) {
+        const int e = errno;
+        discardTempFile(tf);
+        return makeError(ErrorCode::IoError, "writing PNG '" + path + "' failed: " + std::strerror(w < 0 ? e : ENOSPC));
+      }
+      at += size_t(w);
+    }
+    if (::close(tf.fd) != 0) {
+      const int e = errno;
+      tf.fd = -1;
+      discardTempFile(tf);
+      return makeError(ErrorCode::IoError, "writing PNG '" + path + "' failed: " + std::strerror(e));
+    }
+    tf.fd = -1;
+    return commitTempFile(tf, path);
+  }
   st.file = ::fdopen(tf.fd, "wb");
   if (!st.file) {
     discardTempFile(tf);

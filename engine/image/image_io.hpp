@@ -49,7 +49,9 @@ Result<Image> loadImage(const std::string& path, const ImageLimits& limits);
 /// colour type. With `srgbEncode` the colour channels (not alpha) are passed through
 /// ar::srgbEncode before quantization. Quantization rounds to nearest: the reloaded value of
 /// a sample v in [0, 1] differs from it by at most 0.5/65535.
-/// `zlibLevel` 0 (store) to 9 (smallest), −1 = zlib's default (6); the data are the same.
+/// `zlibLevel` 0 (store) to 9 (smallest), −1 = zlib's default (6); the data are the same. Level 1
+/// is the module's own deflate (run matches, the Sub filter: the fastest, files about as small as
+/// zlib's level 1); the others are libpng's with zlib.
 /// Errors: InvalidArgument (bad shape or level), IoError (folder missing or unwritable, disk full).
 Result<void> writePng16(const std::string& path, const Image& image, bool srgbEncode, int zlibLevel = -1);
 
