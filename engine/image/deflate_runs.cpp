@@ -318,7 +318,7 @@ size_t RunDeflater::zlibCompress(const uint8_t* in, size_t n, uint8_t* out, size
       const uint32_t len = uint32_t(b1 - b0);
       bw.put(len | ((~len & 0xffffu) << 16), 32);
       bw.flush();
-      std::memcpy(out + bw.pos, in + b0, b1 - b0);
+      if (b1 > b0) std::memcpy(out + bw.pos, in + b0, b1 - b0);  // `in` may be null for n = 0
       bw.pos += b1 - b0;
     } else {
       std::array<uint16_t, kLitLenSymbols> litCode;
