@@ -346,8 +346,8 @@ int main(int argc, char** argv) {
   std::string curvatureDevice = "gpu", pipelineCachePath;
   bool exportTextures = false, validation = false;
   std::string exrCompressionName = "zip";
-  int exrZipLevel = 1;  // fastest; a 1080p EXR grows about 3% (docs/PERFORMANCE.md)
-  int pngLevel = 1;     // zlib's fastest; 1080p PNGs grow about 50% (docs/PERFORMANCE.md)
+  int exrZipLevel = 1;  // fastest: the module's RunDeflater, files about as large as libdeflate's level 1 (docs/PERFORMANCE.md)
+  int pngLevel = 1;     // fastest: the module's deflate, 7% under zlib's level 1 on the default scene (docs/PERFORMANCE.md)
   int writerThreads = std::max(1, int(std::thread::hardware_concurrency()));
   const float kMaxSize = 16384.0f;
 
@@ -421,8 +421,8 @@ int main(int argc, char** argv) {
   app.add_flag("--list-presets", listPresets, "print every preset with the options it stands for, and exit");
   app.add_option("--exr-compression", exrCompressionName, "EXR compression, lossless: none|rle|zips|zip|piz")
       ->capture_default_str();
-  app.add_option("--exr-zip-level", exrZipLevel, "EXR zip/zips: deflate level 1 (fastest) to 9 (smallest)")->capture_default_str();
-  app.add_option("--png-compression", pngLevel, "PNG zlib level 0 (fastest, largest) to 9 (smallest)")->capture_default_str();
+  app.add_option("--exr-zip-level", exrZipLevel, "EXR zip/zips: deflate level 1 (fastest, the module's own) to 9 (smallest)")->capture_default_str();
+  app.add_option("--png-compression", pngLevel, "PNG level 0 (store) to 9 (smallest); 1, the fastest, is the module's own deflate")->capture_default_str();
   app.add_option("--threads", writerThreads, "threads that compress an EXR frame's chunks (0 = the writing thread alone)")
       ->capture_default_str();
   app.add_option("--device", device, "Vulkan device name substring");

@@ -51,7 +51,8 @@ struct ExrFrame {
   uint32_t width = 0;
   uint32_t height = 0;
   ExrCompression compression = ExrCompression::Zip;  ///< on write; on read, the file's (if lossless)
-  int zipLevel = -1;  ///< on write, zip/zips: deflate level 1 (fastest) to 9, −1 = 6 (zlib's default)
+  int zipLevel = -1;  ///< on write, zip/zips: deflate level 1 (fastest: the module's RunDeflater) to 9
+                      ///< (2–9: libdeflate's), −1 = 6 (zlib's default)
   std::vector<ExrChannel> channels;     ///< on read: in the file's order (OpenEXR sorts by name)
   std::vector<ExrAttribute> attributes; ///< on read: every attribute of the five types above,
                                         ///< including standard ones (e.g. pixelAspectRatio)
