@@ -371,22 +371,36 @@ bool writePngCore(PngState& st, const Image& img, int bitDepth, int zlibLevel) {
   return true;
 }
 
-// Level 1: the file is assembled here (signature, IHDR, IDAT chunks, IEND, as libpng writes it
+// Level 1: the file is written here (signature, IHDR, IDAT chunks, IEND, as libpng writes it
 // with no optional chunk) from rows under PNG's Sub filter, deflated by RunDeflater with the row
 // above as its far distance: on ar-dump's pictures about a third of zlib level 1's time, and the
 // files no larger (docs/PERFORMANCE.md). The other levels go through libpng.
-void appendPngChunk(std::vector<uint8_t>& out, const char* type, const uint8_t* data, size_t n) {
-  const auto be32 = [&](uint32_t v) {
-    for (int s = 24; s >= 0; s -= 8) out.push_back(uint8_t(v >> s));
-  };
-  be32(uint32_t(n));
-  const size_t start = out.size();
-  out.insert(out.end(), type, type + 4);
-  out.insert(out.end(), data, data + n);
-  be32(uint32_t(libdeflate_crc32(0, out.data() + start, n + 4)));
+bool writeAll(int fd, const uint8_t* data, size_t n) {
+  while (n > 0) {
+    const ssize_t w = ::write(fd, data, n);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {
+      if (w == 0) errno = ENOSPC;
+      return false;
+    }
+    data += w;
+    n -= size_t(w);
+  }
+  return true;
 }
 
-std::vector<uint8_t> pngFileLevel1(const std::vector<png_byte>& rows, const Image& img, int bitDepth, size_t rowBytes) {
+bool writePngChunk(int fd, const char* type, const uint8_t* data, size_t n) {
+  uint8_t head[8] = {uint8_t(n >> 24), uint8_t(n >> 16), uint8_t(n >> 8), uint8_t(n)};
+  std::memcpy(head + 4, type, 4);
+  uint32_t crc = libdeflate_crc32(0, head + 4, 4);
+  if (n) crc = libdeflate_crc32(crc, data, n);
+  const uint8_t tail[4] = {uint8_t(crc >> 24), uint8_t(crc >> 16), uint8_t(crc >> 8), uint8_t(crc)};
+  return writeAll(fd, head, 8) && (n == 0 || writeAll(fd, data, n)) && writeAll(fd, tail, 4);
+}
+
+// Frees `rows` once filtered, so that the peak is two copies of the picture (filtered, deflated).
+Result<void> writePngLevel1(int fd, const std::string& path, std::vector<png_byte>& rows, const Image& img,
+                            int bitDepth, size_t rowBytes) {
   const size_t bpp = size_t(img.channels) * size_t(bitDepth / 8), stride = rowBytes + 1;
   std::vector<uint8_t> filtered(stride * img.height);
   for (size_t y = 0; y < img.height; ++y) {
@@ -396,22 +410,25 @@ std::vector<uint8_t> pngFileLevel1(const std::vector<png_byte>& rows, const Imag
     std::memcpy(o + 1, r, std::min(bpp, rowBytes));
     for (size_t i = bpp; i < rowBytes; ++i) o[1 + i] = uint8_t(r[i] - r[i - bpp]);
   }
+  std::vector<png_byte>().swap(rows);
   // Room for the stored form (5 bytes per block of 65535), which RunDeflater falls back to.
   std::vector<uint8_t> z(filtered.size() + 6 * (filtered.size() / 65535 + 1) + 64);
   detail::RunDeflater deflater;
   z.resize(deflater.zlibCompress(filtered.data(), filtered.size(), z.data(), z.size(), stride));
-  std::vector<uint8_t> file = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  file.reserve(z.size() + 64 + z.size() / (1 << 20) * 12);
+  if (z.empty()) return makeError(ErrorCode::Internal, "writing PNG '" + path + "': the deflate stream did not fit");
+  std::vector<uint8_t>().swap(filtered);
+  static constexpr uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
   static constexpr uint8_t kTypes[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
                                        PNG_COLOR_TYPE_RGB_ALPHA};
   const uint8_t ihdr[13] = {uint8_t(img.width >> 24), uint8_t(img.width >> 16), uint8_t(img.width >> 8), uint8_t(img.width),
                             uint8_t(img.height >> 24), uint8_t(img.height >> 16), uint8_t(img.height >> 8), uint8_t(img.height),
                             uint8_t(bitDepth), kTypes[img.channels - 1], 0, 0, 0};
-  appendPngChunk(file, "IHDR", ihdr, sizeof ihdr);
+  bool ok = writeAll(fd, kSignature, sizeof kSignature) && writePngChunk(fd, "IHDR", ihdr, sizeof ihdr);
   constexpr size_t kIdat = size_t{1} << 20;  // bytes per IDAT chunk
-  for (size_t at = 0; at < z.size(); at += kIdat) appendPngChunk(file, "IDAT", z.data() + at, std::min(kIdat, z.size() - at));
-  appendPngChunk(file, "IEND", nullptr, 0);
-  return file;
+  for (size_t at = 0; ok && at < z.size(); at += kIdat) ok = writePngChunk(fd, "IDAT", z.data() + at, std::min(kIdat, z.size() - at));
+  ok = ok && writePngChunk(fd, "IEND", nullptr, 0);
+  if (!ok) return makeError(ErrorCode::IoError, "writing PNG '" + path + "' failed: " + std::strerror(errno));
+  return {};
 }
 
 Result<void> writePng(const std::string& path, const Image& img, bool encode, int bitDepth, int zlibLevel) {
@@ -455,30 +472,19 @@ Result<void> writePng(const std::string& path, const Image& img, bool encode, in
   if (!temp) return temp.error();
   TempFile tf = *temp;
   if (zlibLevel == 1) {
-    std::vector<uint8_t> file;
+    Result<void> r;
     try {
-      file = pngFileLevel1(st.data, img, bitDepth, rowBytes);
+      r = writePngLevel1(tf.fd, path, st.data, img, bitDepth, rowBytes);
     } catch (const std::bad_alloc&) {
-      discardTempFile(tf);
-      return makeError(ErrorCode::OutOfMemory, "writing PNG '" + path + "': out of memory");
+      r = makeError(ErrorCode::OutOfMemory, "writing PNG '" + path + "': out of memory");
     }
-    for (size_t at = 0; at < file.size();) {
-      const ssize_t w = ::write(tf.fd, file.data() + at, file.size() - at);
-      if (w < 0 && errno == EINTR) continue;
-      if (w <= 0) {
-        const int e = errno;
-        discardTempFile(tf);
-        return makeError(ErrorCode::IoError, "writing PNG '" + path + "' failed: " + std::strerror(w < 0 ? e : ENOSPC));
-      }
-      at += size_t(w);
-    }
-    if (::close(tf.fd) != 0) {
-      const int e = errno;
-      tf.fd = -1;
-      discardTempFile(tf);
-      return makeError(ErrorCode::IoError, "writing PNG '" + path + "' failed: " + std::strerror(e));
-    }
+    const int closed = ::close(tf.fd), closeErrno = errno;
     tf.fd = -1;
+    if (r && closed != 0) r = makeError(ErrorCode::IoError, "writing PNG '" + path + "' failed: " + std::strerror(closeErrno));
+    if (!r) {
+      discardTempFile(tf);
+      return r.error();
+    }
     return commitTempFile(tf, path);
   }
   st.file = ::fdopen(tf.fd, "wb");
