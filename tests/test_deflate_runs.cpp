@@ -85,7 +85,7 @@ TEST(RunDeflater, StreamsInflateToTheirInputThroughZlib) {
   RunDeflater d;
   const size_t far = 3840;
   for (size_t n : {size_t{0}, size_t{1}, size_t{2}, size_t{3}, size_t{9}, size_t{65534}, size_t{65535}, size_t{65536},
-                   size_t{65537}, size_t{200003}}) {
+                   size_t{65537}, size_t{200003}, size_t{262140}, size_t{262141}, size_t{600001}}) {
     std::vector<std::pair<const char*, std::vector<uint8_t>>> inputs = {
         {"zeros", std::vector<uint8_t>(n, 0)},
         {"chunk-like", chunkLike(n, far, unsigned(n))},

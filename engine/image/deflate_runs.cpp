@@ -10,7 +10,9 @@ namespace ar::detail {
 
 namespace {
 
-constexpr std::size_t kBlockBytes = 65535;  // input per block: a stored block holds at most this
+// Input per block: one set of Huffman codes (its construction is a cost per block); a block that
+// would not shrink is stored as pieces of at most 65535 bytes (a stored block's limit).
+constexpr std::size_t kStoredBytes = 65535, kBlockBytes = 4 * kStoredBytes;
 constexpr int kLitLenSymbols = 286, kDistSymbols = 30, kCodeLenSymbols = 19;
 
 // Length 3..258 -> (symbol 257..285, extra bits, extra value), RFC 1951 3.2.5.
@@ -307,19 +309,24 @@ size_t RunDeflater::zlibCompress(const uint8_t* in, size_t n, uint8_t* out, size
     }
     for (int s = 0; s < kDistSymbols; ++s) bits += uint64_t(distFreq[size_t(s)]) * (distLen[size_t(s)] + (s >= 4 ? s / 2 - 1 : 0));
     // The padding counts (distFreq floors, an unused literal) are over-counted by a few bits: harmless.
-    const uint64_t storedBits = 3 + 7 + 32 + 8 * uint64_t(b1 - b0);
+    const size_t pieces = std::max<size_t>(1, (b1 - b0 + kStoredBytes - 1) / kStoredBytes);
+    const uint64_t storedBits = (3 + 7 + 32) * uint64_t(pieces) + 8 * uint64_t(b1 - b0);
     const bool stored = bits >= storedBits;
     if (bw.pos + (std::min(bits, storedBits) + 7) / 8 + 4 + kSlack + 8 > capacity) return 0;
 
     if (stored) {
-      bw.put(last ? 1u : 0u, 1);
-      bw.put(0, 2);
-      bw.alignToByte();
-      const uint32_t len = uint32_t(b1 - b0);
-      bw.put(len | ((~len & 0xffffu) << 16), 32);
-      bw.flush();
-      if (b1 > b0) std::memcpy(out + bw.pos, in + b0, b1 - b0);  // `in` may be null for n = 0
-      bw.pos += b1 - b0;
+      for (size_t p0 = b0, k = 0; k < pieces; ++k) {
+        const size_t p1 = std::min(b1, p0 + kStoredBytes);
+        bw.put(last && p1 == b1 ? 1u : 0u, 1);
+        bw.put(0, 2);
+        bw.alignToByte();
+        const uint32_t len = uint32_t(p1 - p0);
+        bw.put(len | ((~len & 0xffffu) << 16), 32);
+        bw.flush();
+        if (p1 > p0) std::memcpy(out + bw.pos, in + p0, p1 - p0);  // `in` may be null for n = 0
+        bw.pos += p1 - p0;
+        p0 = p1;
+      }
     } else {
       std::array<uint16_t, kLitLenSymbols> litCode;
       std::array<uint16_t, kDistSymbols> distCode;

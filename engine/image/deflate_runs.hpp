@@ -1,13 +1,15 @@
 #pragma once
 /// @file deflate_runs.hpp
 /// A zlib (RFC 1950) / deflate (RFC 1951) encoder for the bytes of an OpenEXR ZIP chunk after
-/// OpenEXR's split and delta predictor, built for speed: it looks for matches only at distances
-/// 1 and 2 (and one more the caller names), where those bytes repeat (a channel that holds one value along a line: the background
-/// beside the object), and codes everything else as literals with Huffman codes made for each
-/// block of 65535 input bytes (the predictor leaves the exponent bytes of smooth channels near
-/// 128: few bits each), or stores a block that would not shrink. A general LZ77 matcher (zlib's,
-/// libdeflate's) hashes every position for matches up to 32 KiB back, which float data seldom
-/// has; this one skips a line of noise eight bytes at a time. Any inflater reads the result.
+/// OpenEXR's split and delta predictor (and of PNG rows under the Sub filter), built for speed:
+/// it looks for matches only at distances 1 and 2, where those bytes repeat (a channel that
+/// holds one value along a line: the background beside the object), and at one more distance
+/// the caller names (the line before), and codes everything else as literals with Huffman codes
+/// made for each block of 262140 input bytes (the predictor leaves the exponent bytes of smooth
+/// channels near 128: few bits each), or stores a block that would not shrink (in pieces of
+/// 65535). A general LZ77 matcher (zlib's, libdeflate's) hashes every position for matches up to
+/// 32 KiB back, which float data seldom has; this one skips noise six bytes at a time. Any
+/// inflater reads the result.
 
 #include <cstddef>
 #include <cstdint>

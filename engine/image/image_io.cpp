@@ -411,8 +411,9 @@ Result<void> writePngLevel1(int fd, const std::string& path, std::vector<png_byt
     for (size_t i = bpp; i < rowBytes; ++i) o[1 + i] = uint8_t(r[i] - r[i - bpp]);
   }
   std::vector<png_byte>().swap(rows);
-  // Room for the stored form (5 bytes per block of 65535), which RunDeflater falls back to.
-  std::vector<uint8_t> z(filtered.size() + 6 * (filtered.size() / 65535 + 1) + 64);
+  // Room for the stored form (under 6 bytes per piece of 65535, and a piece more per block of 4),
+  // which RunDeflater falls back to.
+  std::vector<uint8_t> z(filtered.size() + 8 * (filtered.size() / 65535 + 2) + 64);
   detail::RunDeflater deflater;
   z.resize(deflater.zlibCompress(filtered.data(), filtered.size(), z.data(), z.size(), stride));
   if (z.empty()) return makeError(ErrorCode::Internal, "writing PNG '" + path + "': the deflate stream did not fit");
