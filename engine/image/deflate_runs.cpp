@@ -231,14 +231,14 @@ size_t RunDeflater::zlibCompress(const uint8_t* in, size_t n, uint8_t* out, size
   for (size_t b0 = 0; b0 < n || n == 0; b0 += kBlockBytes) {
     const size_t b1 = std::min(n, b0 + kBlockBytes);
     const bool last = b1 == n;
-    // Tokens: the matches (at distance 1 or 2, length 3..258); every other byte is a literal.
+    // Tokens: the matches (at distance 1, 2 or far, length 3..258); every other byte is a literal.
     matches_.clear();
     std::array<uint32_t, kLitLenSymbols> litFreq{};
     std::array<uint32_t, kDistSymbols> distFreq{};
     size_t i = b0;
     while (i < b1) {
-      // Skip eight literals at a time while no three bytes in a row repeat the bytes one or two
-      // before them (what a match needs).
+      // Skip six literals at a time while no three bytes in a row repeat the bytes one, two or
+      // `far` before them (what a match needs): one 8-byte word tests six starts.
       while (i >= far && i + 10 <= b1) {
         const uint64_t x = load64(in + i);
         const uint64_t z1 = zeroBytes(x ^ load64(in + i - 1));
