@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "engine/image/deflate_runs.hpp"
+#include "tests/support/random_gbuffer.hpp"
 
 using ar::detail::RunDeflater;
 
@@ -100,6 +101,23 @@ TEST(RunDeflater, StreamsInflateToTheirInputThroughZlib) {
         ASSERT_FALSE(z.empty()) << name << " n " << n << " far " << f;
         EXPECT_EQ(inflated(z, in.size()), in) << name << " n " << n << " far " << f;
       }
+  }
+}
+
+// Fresh chunk-like inputs every run (the seed printed on failure), at random sizes and far
+// distances, deflated into exactly the room their stored form needs.
+TEST(RunDeflater, FreshRandomInputsInflateToThemselves) {
+  const uint32_t seed = ar::test::freshSeed();
+  SCOPED_TRACE(ar::test::seedTrace(seed));
+  std::mt19937 rng(seed);
+  RunDeflater d;
+  for (int k = 0; k < 12; ++k) {
+    const size_t n = rng() % 700000, far = rng() % 9000;
+    const std::vector<uint8_t> in = chunkLike(n, std::max<size_t>(far, 1), unsigned(rng()));
+    const size_t room = 2 + n + 6 * (n / 65535 + 1) + 4 + 24;  // stored pieces: 5 bytes each
+    const std::vector<uint8_t> z = deflated(d, in, room, far);
+    ASSERT_FALSE(z.empty()) << "n " << n << " far " << far;
+    EXPECT_EQ(inflated(z, n), in) << "n " << n << " far " << far;
   }
 }
 
