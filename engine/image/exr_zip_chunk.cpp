@@ -1,7 +1,6 @@
 #include "engine/image/exr_zip_chunk.hpp"
 
 #include <cstring>
-#include <utility>
 
 #include <libdeflate.h>
 
@@ -12,36 +11,13 @@ Result<ExrZipChunkEncoder> ExrZipChunkEncoder::create(int level) {
     return makeError(ErrorCode::InvalidArgument, "EXR deflate level " + std::to_string(level) + " is outside 1..12");
   ExrZipChunkEncoder e;
   if (level == 1) return e;  // the module's RunDeflater
-  e.compressor_ = libdeflate_alloc_compressor(level);
+  e.compressor_.reset(libdeflate_alloc_compressor(level));
   if (!e.compressor_) return makeError(ErrorCode::OutOfMemory, "no memory for an EXR chunk compressor");
   return e;
 }
 
-ExrZipChunkEncoder::ExrZipChunkEncoder(ExrZipChunkEncoder&& o) noexcept
-    : compressor_(std::exchange(o.compressor_, nullptr)), packed_(std::move(o.packed_)), split_(std::move(o.split_)),
-      predicted_(std::move(o.predicted_)), runs_(std::move(o.runs_)), row_(std::move(o.row_)), key_(std::move(o.key_)),
-      uniformKeyOfPayload_(std::move(o.uniformKeyOfPayload_)), uniformPayload_(std::move(o.uniformPayload_)),
-      uniformIsStream_(o.uniformIsStream_) {}
-
-ExrZipChunkEncoder& ExrZipChunkEncoder::operator=(ExrZipChunkEncoder&& o) noexcept {
-  if (this != &o) {
-    if (compressor_) libdeflate_free_compressor(compressor_);
-    compressor_ = std::exchange(o.compressor_, nullptr);
-    packed_ = std::move(o.packed_);
-    split_ = std::move(o.split_);
-    predicted_ = std::move(o.predicted_);
-    runs_ = std::move(o.runs_);
-    row_ = std::move(o.row_);
-    key_ = std::move(o.key_);
-    uniformKeyOfPayload_ = std::move(o.uniformKeyOfPayload_);
-    uniformPayload_ = std::move(o.uniformPayload_);
-    uniformIsStream_ = o.uniformIsStream_;
-  }
-  return *this;
-}
-
-ExrZipChunkEncoder::~ExrZipChunkEncoder() {
-  if (compressor_) libdeflate_free_compressor(compressor_);
+void ExrZipChunkEncoder::FreeCompressor::operator()(libdeflate_compressor* c) const noexcept {
+  libdeflate_free_compressor(c);
 }
 
 namespace {
@@ -123,7 +99,7 @@ bool ExrZipChunkEncoder::encodePacked(std::span<const float* const> channels, ui
   // chunk loses to the unpacked bytes. `out` gets the payload's exact size, no scratch capacity.
   // Level 1: distance 2·width is the same line of the channel before, in either half (gray
   // styles' R, G and B lines match there).
-  const size_t z = compressor_ ? libdeflate_zlib_compress(compressor_, predicted_.data(), n, split_.data(), n - 1)
+  const size_t z = compressor_ ? libdeflate_zlib_compress(compressor_.get(), predicted_.data(), n, split_.data(), n - 1)
                                : runs_.zlibCompress(predicted_.data(), n, split_.data(), n - 1, 2 * size_t(width));
   if (z == 0) {
     out.assign(packed_.begin(), packed_.end());

@@ -15,6 +15,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -32,11 +33,6 @@ class ExrZipChunkEncoder {
   /// large as libdeflate's level 1, in a third of the time) or 2 to 12 (libdeflate's levels; 12
   /// its smallest).
   static Result<ExrZipChunkEncoder> create(int level);
-  ExrZipChunkEncoder(ExrZipChunkEncoder&& o) noexcept;
-  ExrZipChunkEncoder& operator=(ExrZipChunkEncoder&& o) noexcept;
-  ExrZipChunkEncoder(const ExrZipChunkEncoder&) = delete;
-  ExrZipChunkEncoder& operator=(const ExrZipChunkEncoder&) = delete;
-  ~ExrZipChunkEncoder();
 
   /// The payload of the chunk of lines [y0, y1) of `channels` (each width·height floats, row 0 =
   /// top, in the file's channel order) into `out` (resized to the payload). Returns true when the
@@ -52,7 +48,10 @@ class ExrZipChunkEncoder {
   bool uniformKey(std::span<const float* const> channels, uint32_t width, uint32_t y0, uint32_t y1);
   bool encodePacked(std::span<const float* const> channels, uint32_t width, uint32_t y0, uint32_t y1,
                     std::vector<uint8_t>& out);
-  libdeflate_compressor* compressor_ = nullptr;
+  struct FreeCompressor {
+    void operator()(libdeflate_compressor* c) const noexcept;
+  };
+  std::unique_ptr<libdeflate_compressor, FreeCompressor> compressor_;  // null at level 1
   std::vector<uint8_t> packed_, split_, predicted_;
   RunDeflater runs_;  // level 1
   std::vector<uint32_t> row_, key_;  // scratch of uniformKey()
