@@ -95,14 +95,9 @@ Result<void> prepareOutputDir(const std::string& dir) {
 Result<void> writeFileAtomically(const std::string& path, const std::string& text) {
   auto tmp = createTempSibling(path);
   if (!tmp) return tmp.error();
-  size_t done = 0;
-  while (done < text.size()) {
-    const ssize_t n = ::write(tmp->fd, text.data() + done, text.size() - done);
-    if (n <= 0) {
-      discardTempFile(*tmp);
-      return makeError(ErrorCode::IoError, "cannot write '" + path + "'");
-    }
-    done += static_cast<size_t>(n);
+  if (!writeAllBytes(tmp->fd, text.data(), text.size())) {
+    discardTempFile(*tmp);
+    return makeError(ErrorCode::IoError, "cannot write '" + path + "'");
   }
   ::close(tmp->fd);
   return commitTempFile(*tmp, path);

@@ -25,6 +25,21 @@ Result<TempFile> createTempSibling(const std::string& destination) {
   return TempFile{std::string(buf.data()), fd};
 }
 
+bool writeAllBytes(int fd, const void* data, std::size_t n) {
+  const char* c = static_cast<const char*>(data);
+  while (n > 0) {
+    const ssize_t w = ::write(fd, c, n);
+    if (w < 0 && errno == EINTR) continue;
+    if (w <= 0) {
+      if (w == 0) errno = ENOSPC;
+      return false;
+    }
+    c += w;
+    n -= static_cast<std::size_t>(w);
+  }
+  return true;
+}
+
 Result<void> commitTempFile(const TempFile& temp, const std::string& destination) {
   if (std::rename(temp.path.c_str(), destination.c_str()) != 0) {
     const int err = errno;

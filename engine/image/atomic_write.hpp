@@ -6,6 +6,7 @@
 /// therefore sees either the old file or the whole new one, never a partial file, and a failed
 /// write leaves no temporary behind.
 
+#include <cstddef>
 #include <string>
 
 #include "engine/core/result.hpp"
@@ -21,6 +22,10 @@ struct TempFile {
 /// Creates `destination + ".tmp-XXXXXX"` (mkstemp) with permissions 0644.
 /// Errors: IoError naming the folder when it does not exist or is not writable.
 Result<TempFile> createTempSibling(const std::string& destination);
+
+/// Writes all `n` bytes to `fd`, retrying short writes and EINTR. Returns false on failure with
+/// errno set (ENOSPC for a write that stored nothing).
+bool writeAllBytes(int fd, const void* data, std::size_t n);
 
 /// Renames the finished temporary over `destination`. The descriptor must already be closed.
 /// On failure the temporary is removed and an IoError is returned.

@@ -375,27 +375,13 @@ bool writePngCore(PngState& st, const Image& img, int bitDepth, int zlibLevel) {
 // with no optional chunk) from rows under PNG's Sub filter, deflated by RunDeflater with the row
 // above as its far distance: on ar-dump's pictures about a third of zlib level 1's time, and the
 // files no larger (docs/PERFORMANCE.md). The other levels go through libpng.
-bool writeAll(int fd, const uint8_t* data, size_t n) {
-  while (n > 0) {
-    const ssize_t w = ::write(fd, data, n);
-    if (w < 0 && errno == EINTR) continue;
-    if (w <= 0) {
-      if (w == 0) errno = ENOSPC;
-      return false;
-    }
-    data += w;
-    n -= size_t(w);
-  }
-  return true;
-}
-
 bool writePngChunk(int fd, const char* type, const uint8_t* data, size_t n) {
   uint8_t head[8] = {uint8_t(n >> 24), uint8_t(n >> 16), uint8_t(n >> 8), uint8_t(n)};
   std::memcpy(head + 4, type, 4);
   uint32_t crc = libdeflate_crc32(0, head + 4, 4);
   if (n) crc = libdeflate_crc32(crc, data, n);
   const uint8_t tail[4] = {uint8_t(crc >> 24), uint8_t(crc >> 16), uint8_t(crc >> 8), uint8_t(crc)};
-  return writeAll(fd, head, 8) && (n == 0 || writeAll(fd, data, n)) && writeAll(fd, tail, 4);
+  return writeAllBytes(fd, head, 8) && (n == 0 || writeAllBytes(fd, data, n)) && writeAllBytes(fd, tail, 4);
 }
 
 // Frees `rows` once filtered, so that the peak is two copies of the picture (filtered, deflated).
@@ -424,7 +410,7 @@ Result<void> writePngLevel1(int fd, const std::string& path, std::vector<png_byt
   const uint8_t ihdr[13] = {uint8_t(img.width >> 24), uint8_t(img.width >> 16), uint8_t(img.width >> 8), uint8_t(img.width),
                             uint8_t(img.height >> 24), uint8_t(img.height >> 16), uint8_t(img.height >> 8), uint8_t(img.height),
                             uint8_t(bitDepth), kTypes[img.channels - 1], 0, 0, 0};
-  bool ok = writeAll(fd, kSignature, sizeof kSignature) && writePngChunk(fd, "IHDR", ihdr, sizeof ihdr);
+  bool ok = writeAllBytes(fd, kSignature, sizeof kSignature) && writePngChunk(fd, "IHDR", ihdr, sizeof ihdr);
   constexpr size_t kIdat = size_t{1} << 20;  // bytes per IDAT chunk
   for (size_t at = 0; ok && at < z.size(); at += kIdat) ok = writePngChunk(fd, "IDAT", z.data() + at, std::min(kIdat, z.size() - at));
   ok = ok && writePngChunk(fd, "IEND", nullptr, 0);

@@ -112,17 +112,7 @@ Result<void> savePipelineCacheFile(const std::string& path, const VkPhysicalDevi
   h.checksum = fnv1a(data.data(), data.size());
   auto tmp = createTempSibling(path);
   if (!tmp) return tmp.error();
-  auto put = [&](const void* p, size_t n) {
-    const char* c = static_cast<const char*>(p);
-    while (n > 0) {
-      const ssize_t w = ::write(tmp->fd, c, n);
-      if (w <= 0) return false;
-      c += w;
-      n -= static_cast<size_t>(w);
-    }
-    return true;
-  };
-  if (!put(&h, sizeof h) || !put(data.data(), data.size())) {
+  if (!writeAllBytes(tmp->fd, &h, sizeof h) || !writeAllBytes(tmp->fd, data.data(), data.size())) {
     discardTempFile(*tmp);
     return makeError(ErrorCode::IoError, "cannot write the pipeline cache '" + path + "'");
   }
