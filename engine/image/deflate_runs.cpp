@@ -235,6 +235,7 @@ size_t RunDeflater::zlibCompress(const uint8_t* in, size_t n, uint8_t* out, size
     matches_.clear();
     std::array<uint32_t, kLitLenSymbols> litFreq{};
     std::array<uint32_t, kDistSymbols> distFreq{};
+    uint64_t extraBits = 0;  // the matches' length and distance extra bits
     size_t i = b0;
     while (i < b1) {
       // Skip six literals at a time while no three bytes in a row repeat the bytes one, two or
@@ -266,6 +267,7 @@ size_t RunDeflater::zlibCompress(const uint8_t* in, size_t n, uint8_t* out, size
         matches_.push_back({uint32_t(i), uint16_t(bestLen), bestDist});
         ++litFreq[kLengthCodes[bestLen].symbol];
         ++distFreq[distSym[bestDist]];
+        extraBits += kLengthCodes[bestLen].extraBits + distExtraBits[bestDist];
         i += bestLen;
       } else {
         ++litFreq[in[i]];
@@ -299,15 +301,9 @@ size_t RunDeflater::zlibCompress(const uint8_t* in, size_t n, uint8_t* out, size
     // The dynamic block's exact size against a stored block's.
     uint64_t bits = 3 + 5 + 5 + 4 + 3 * uint64_t(hclen);
     for (const auto& r : runs) bits += clLen[r.symbol] + kCodeLenExtraBits[r.symbol];
-    for (int s = 0; s < kLitLenSymbols; ++s) {
-      uint64_t extra = 0;
-      if (s > 256) {
-        const int c = s - 257;
-        extra = c >= 8 && c < 28 ? uint64_t(c / 4 - 1) : 0;
-      }
-      bits += uint64_t(litFreq[size_t(s)]) * (litLen[size_t(s)] + extra);
-    }
-    for (int s = 0; s < kDistSymbols; ++s) bits += uint64_t(distFreq[size_t(s)]) * (distLen[size_t(s)] + (s >= 4 ? s / 2 - 1 : 0));
+    bits += extraBits;
+    for (int s = 0; s < kLitLenSymbols; ++s) bits += uint64_t(litFreq[size_t(s)]) * litLen[size_t(s)];
+    for (int s = 0; s < kDistSymbols; ++s) bits += uint64_t(distFreq[size_t(s)]) * distLen[size_t(s)];
     // The padding counts (distFreq floors, an unused literal) are over-counted by a few bits: harmless.
     const size_t pieces = std::max<size_t>(1, (b1 - b0 + kStoredBytes - 1) / kStoredBytes);
     const uint64_t storedBits = (3 + 7 + 32) * uint64_t(pieces) + 8 * uint64_t(b1 - b0);

@@ -354,16 +354,18 @@ png_byte srgbCode8(const SrgbSteps& t, float v) {
   return png_byte(c);
 }
 
+// PNG colour type of an image of 1–4 channels (both writers).
+constexpr uint8_t kPngColorTypes[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
+                                      PNG_COLOR_TYPE_RGB_ALPHA};
+
 bool writePngCore(PngState& st, const Image& img, int bitDepth, int zlibLevel) {
   if (setjmp(png_jmpbuf(st.png))) return false;
   if (zlibLevel >= 0) png_set_compression_level(st.png, zlibLevel);
   // libpng's adaptive choice tries all five filters on every row; at the fast levels the Sub
   // filter alone is most of the gain at a fraction of the time.
   if (zlibLevel >= 0 && zlibLevel <= 3) png_set_filter(st.png, 0, PNG_FILTER_SUB);
-  static constexpr int kTypes[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
-                                   PNG_COLOR_TYPE_RGB_ALPHA};
   png_init_io(st.png, st.file);
-  png_set_IHDR(st.png, st.info, img.width, img.height, bitDepth, kTypes[img.channels - 1], PNG_INTERLACE_NONE,
+  png_set_IHDR(st.png, st.info, img.width, img.height, bitDepth, kPngColorTypes[img.channels - 1], PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
   png_write_info(st.png, st.info);
   png_write_image(st.png, st.rows.data());
@@ -405,11 +407,9 @@ Result<void> writePngLevel1(int fd, const std::string& path, std::vector<png_byt
   if (z.empty()) return makeError(ErrorCode::Internal, "writing PNG '" + path + "': the deflate stream did not fit");
   std::vector<uint8_t>().swap(filtered);
   static constexpr uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-  static constexpr uint8_t kTypes[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
-                                       PNG_COLOR_TYPE_RGB_ALPHA};
   const uint8_t ihdr[13] = {uint8_t(img.width >> 24), uint8_t(img.width >> 16), uint8_t(img.width >> 8), uint8_t(img.width),
                             uint8_t(img.height >> 24), uint8_t(img.height >> 16), uint8_t(img.height >> 8), uint8_t(img.height),
-                            uint8_t(bitDepth), kTypes[img.channels - 1], 0, 0, 0};
+                            uint8_t(bitDepth), kPngColorTypes[img.channels - 1], 0, 0, 0};
   bool ok = writeAllBytes(fd, kSignature, sizeof kSignature) && writePngChunk(fd, "IHDR", ihdr, sizeof ihdr);
   constexpr size_t kIdat = size_t{1} << 20;  // bytes per IDAT chunk
   for (size_t at = 0; ok && at < z.size(); at += kIdat) ok = writePngChunk(fd, "IDAT", z.data() + at, std::min(kIdat, z.size() - at));
