@@ -28,8 +28,9 @@ struct Frame {
   std::vector<ar::Image> pictures;
 };
 
-// Loaded once per process; nullptr (and `error`) when AR_BENCH_FRAME is unset or unreadable.
-const Frame* benchFrame(std::string& error) {
+// Loaded once per process; nullptr, with the benchmark skipped and told why, when
+// AR_BENCH_FRAME is unset or unreadable.
+const Frame* benchFrame(benchmark::State& state) {
   static std::unique_ptr<Frame> frame;
   static std::string failure;
   if (!frame && failure.empty()) {
@@ -54,7 +55,7 @@ const Frame* benchFrame(std::string& error) {
       frame = std::move(f);
     }
   }
-  error = failure;
+  if (!frame) state.SkipWithError(failure.c_str());
   return frame.get();
 }
 
@@ -63,12 +64,8 @@ std::string scratchPath(const char* what) {
 }
 
 void BM_WriteExrFrame(benchmark::State& state) {
-  std::string error;
-  const Frame* f = benchFrame(error);
-  if (!f) {
-    state.SkipWithError(error.c_str());
-    return;
-  }
+  const Frame* f = benchFrame(state);
+  if (!f) return;
   ar::ExrFrame exr = f->exr;  // the file's own attributes are not written back: OpenEXR's
   exr.attributes.clear();     // standard ones are reserved
   exr.compression = ar::ExrCompression::Zip;
@@ -81,18 +78,15 @@ void BM_WriteExrFrame(benchmark::State& state) {
       break;
     }
   ar::setExrWriterThreads(0);
-  state.counters["MB"] = double(fs::file_size(out)) / 1e6;
+  std::error_code ec;  // no file when the write failed
+  state.counters["MB"] = double(fs::file_size(out, ec)) / 1e6;
   state.counters["channels"] = double(exr.channels.size());
-  fs::remove(out);
+  fs::remove(out, ec);
 }
 
 void BM_WritePngs(benchmark::State& state) {
-  std::string error;
-  const Frame* f = benchFrame(error);
-  if (!f) {
-    state.SkipWithError(error.c_str());
-    return;
-  }
+  const Frame* f = benchFrame(state);
+  if (!f) return;
   if (f->pictures.empty()) {
     state.SkipWithError("no PNG beside AR_BENCH_FRAME");
     return;

@@ -14,6 +14,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <random>
 
 #include "engine/image/exr_writer.hpp"
@@ -88,20 +89,51 @@ void writeRawPng(const std::string& path, int w, int h, int colorType, int depth
   std::fclose(f);
 }
 
-// Bit depth of a PNG as stored, read with plain libpng.
-int storedBitDepth(const std::string& path) {
+// Every sample of a PNG as stored (big-endian for 16 bits), read with plain libpng; empty when
+// libpng refuses the file.
+std::vector<unsigned> storedSamples(const std::string& path, uint32_t& w, uint32_t& h, int& colorType, int& depth) {
   FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return -1;
+  if (!f) return {};
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png_create_info_struct(png);
-  int depth = -1;
+  // Touched after setjmp, so reached through a pointer (a local's value is unspecified after
+  // the longjmp of a libpng error).
+  struct Buffers {
+    std::vector<unsigned> out;
+    std::vector<png_byte> row;
+  };
+  const auto buffers = std::make_unique<Buffers>();
+  std::vector<unsigned>& out = buffers->out;
+  std::vector<png_byte>& row = buffers->row;
   if (!setjmp(png_jmpbuf(png))) {
     png_init_io(png, f);
     png_read_info(png, info);
+    w = png_get_image_width(png, info);
+    h = png_get_image_height(png, info);
+    colorType = png_get_color_type(png, info);
     depth = png_get_bit_depth(png, info);
+    row.resize(png_get_rowbytes(png, info));
+    for (uint32_t y = 0; y < h; ++y) {
+      png_read_row(png, row.data(), nullptr);
+      if (depth == 16)
+        for (size_t i = 0; i + 1 < row.size(); i += 2) out.push_back(unsigned(row[i]) << 8 | row[i + 1]);
+      else
+        out.insert(out.end(), row.begin(), row.end());
+    }
+    png_read_end(png, nullptr);
+  } else {
+    out.clear();
   }
   png_destroy_read_struct(&png, &info, nullptr);
   std::fclose(f);
+  return std::move(out);
+}
+
+// Bit depth of a PNG as stored, read with plain libpng (−1 when it cannot be read).
+int storedBitDepth(const std::string& path) {
+  uint32_t w = 0, h = 0;
+  int colorType = -1, depth = -1;
+  storedSamples(path, w, h, colorType, depth);
   return depth;
 }
 
@@ -193,39 +225,6 @@ TEST_F(ImageIo, Png8RoundTripWithinHalfCode) {
     for (std::size_t i = 0; i < img.pixels.size(); ++i)
       ASSERT_NEAR(back->pixels[i], img.pixels[i], 0.5 / 255 + 1e-7);
   }
-}
-
-// Every sample of a PNG as stored (big-endian for 16 bits), read with plain libpng; empty when
-// libpng refuses the file.
-static std::vector<unsigned> storedSamples(const std::string& path, uint32_t& w, uint32_t& h, int& colorType, int& depth) {
-  FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f) return {};
-  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
-  png_infop info = png_create_info_struct(png);
-  std::vector<unsigned> out;
-  std::vector<png_byte> row;
-  if (!setjmp(png_jmpbuf(png))) {
-    png_init_io(png, f);
-    png_read_info(png, info);
-    w = png_get_image_width(png, info);
-    h = png_get_image_height(png, info);
-    colorType = png_get_color_type(png, info);
-    depth = png_get_bit_depth(png, info);
-    row.resize(png_get_rowbytes(png, info));
-    for (uint32_t y = 0; y < h; ++y) {
-      png_read_row(png, row.data(), nullptr);
-      if (depth == 16)
-        for (size_t i = 0; i + 1 < row.size(); i += 2) out.push_back(unsigned(row[i]) << 8 | row[i + 1]);
-      else
-        out.insert(out.end(), row.begin(), row.end());
-    }
-    png_read_end(png, nullptr);
-  } else {
-    out.clear();
-  }
-  png_destroy_read_struct(&png, &info, nullptr);
-  std::fclose(f);
-  return out;
 }
 
 // Level 1 is the module's own PNG writer (Sub filter, RunDeflater): for every colour type and
