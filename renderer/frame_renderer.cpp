@@ -376,56 +376,57 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
   for (const auto& p : out.timings) out.gpuMilliseconds += p.milliseconds;
 
   // Each image once, its channels and style picture split straight out of the mapped staging
-  // memory, in the order of the exports.
-  std::vector<uint32_t> done;
-  std::vector<size_t> nonFinite;  // exported channels holding a NaN or an infinity
-  auto readImage = [&](ImageHandle h) -> Result<void> {
-    if (std::find(done.begin(), done.end(), h.index) != done.end()) return {};
-    done.push_back(h.index);
-    const VkFormat format = graph_->format(h);
-    const uint32_t comps = formatChannels(format);
-    return im.staging.read(ctx, graph_->image(h), format, out.width, out.height, externalStateOf(Access::TransferRead),
-                           [&](const void* p, size_t bytes) {
-                             (void)bytes;  // pixels · comps floats, as imageBytes computed it
-                             // Every plane this image feeds, filled in one pass over it.
-                             float* planes[4] = {nullptr, nullptr, nullptr, nullptr};
-                             std::vector<size_t> fed;  // the exports read from this image
-                             for (size_t i = 0; i < im.exports.size(); ++i) {
-                               const auto& e = im.exports[i];
-                               if (e.image.index != h.index || e.component >= comps) continue;
-                               planes[e.component] = out.channels[i].data.data();  // sized by presize()
-                               fed.push_back(i);
-                             }
-                             float* rgb = nullptr;  // the first style picture of this image
-                             std::vector<size_t> pictures;
-                             for (size_t i = 0; i < im.styleOutputs.size(); ++i) {
-                               const auto& [style, sh] = im.styleOutputs[i];
-                               if (sh.index != h.index || comps < 3) continue;
-                               out.styles[i].first = style;
-                               if (!rgb) rgb = out.styles[i].second.pixels.data();
-                               pictures.push_back(i);
-                             }
-                             const bool finite = splitComponents(static_cast<const float*>(p), comps, pixels, planes, rgb);
-                             for (size_t i : pictures)  // styles sharing one image (not made by create())
-                               if (out.styles[i].second.pixels.data() != rgb)
-                                 std::copy(rgb, rgb + 3 * pixels, out.styles[i].second.pixels.data());
-                             for (size_t i : fed) {  // exports sharing one component, likewise
-                               float* d = out.channels[i].data.data();
-                               const float* from = planes[im.exports[i].component];
-                               if (d != from) std::copy(from, from + pixels, d);
-                             }
-                             if (!finite)  // name the channel that holds it
-                               for (size_t i : fed) {
-                                 const std::vector<float>& d = out.channels[i].data;
-                                 if (std::any_of(d.begin(), d.end(), [](float v) { return !std::isfinite(v); })) {
-                                   nonFinite.push_back(i);
-                                   break;
-                                 }
-                               }
-                           });
+  // memory (while the next image is copied), in the order of the exports.
+  std::vector<ReadbackSource> sources;
+  std::vector<ImageHandle> read;
+  auto add = [&](ImageHandle h) {
+    if (std::any_of(read.begin(), read.end(), [&](ImageHandle r) { return r.index == h.index; })) return;
+    read.push_back(h);
+    sources.push_back({graph_->image(h), graph_->format(h), out.width, out.height, externalStateOf(Access::TransferRead)});
   };
-  for (const auto& e : im.exports) AR_TRY(readImage(e.image));
-  for (const auto& so : im.styleOutputs) AR_TRY(readImage(so.second));
+  for (const auto& e : im.exports) add(e.image);
+  for (const auto& so : im.styleOutputs) add(so.second);
+  std::vector<size_t> nonFinite;  // exported channels holding a NaN or an infinity
+  AR_TRY(im.staging.readAll(ctx, sources, [&](size_t which, const void* p, size_t bytes) {
+    const ImageHandle h = read[which];
+    const uint32_t comps = formatChannels(sources[which].format);
+    (void)bytes;  // pixels · comps floats, as imageBytes computed it
+    // Every plane this image feeds, filled in one pass over it.
+    float* planes[4] = {nullptr, nullptr, nullptr, nullptr};
+    std::vector<size_t> fed;  // the exports read from this image
+    for (size_t i = 0; i < im.exports.size(); ++i) {
+      const auto& e = im.exports[i];
+      if (e.image.index != h.index || e.component >= comps) continue;
+      planes[e.component] = out.channels[i].data.data();  // sized by presize()
+      fed.push_back(i);
+    }
+    float* rgb = nullptr;  // the first style picture of this image
+    std::vector<size_t> pictures;
+    for (size_t i = 0; i < im.styleOutputs.size(); ++i) {
+      const auto& [style, sh] = im.styleOutputs[i];
+      if (sh.index != h.index || comps < 3) continue;
+      out.styles[i].first = style;
+      if (!rgb) rgb = out.styles[i].second.pixels.data();
+      pictures.push_back(i);
+    }
+    const bool finite = splitComponents(static_cast<const float*>(p), comps, pixels, planes, rgb);
+    for (size_t i : pictures)  // styles sharing one image (not made by create())
+      if (out.styles[i].second.pixels.data() != rgb)
+        std::copy(rgb, rgb + 3 * pixels, out.styles[i].second.pixels.data());
+    for (size_t i : fed) {  // exports sharing one component, likewise
+      float* d = out.channels[i].data.data();
+      const float* from = planes[im.exports[i].component];
+      if (d != from) std::copy(from, from + pixels, d);
+    }
+    if (!finite)  // name the channel that holds it
+      for (size_t i : fed) {
+        const std::vector<float>& d = out.channels[i].data;
+        if (std::any_of(d.begin(), d.end(), [](float v) { return !std::isfinite(v); })) {
+          nonFinite.push_back(i);
+          break;
+        }
+      }
+  }));
   if (!nonFinite.empty())
     return makeError(ErrorCode::Internal, "channel '" + out.channels[nonFinite.front()].name +
                                               "' holds a non-finite value (a pass left it unwritten?)");

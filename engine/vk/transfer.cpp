@@ -1,9 +1,11 @@
 #include "engine/vk/transfer.hpp"
 
-#include <functional>
-
+#include <algorithm>
 #include <cstring>
+#include <functional>
+#include <future>
 #include <memory>
+#include <system_error>
 
 namespace ar {
 namespace {
@@ -74,12 +76,10 @@ Result<void> uploadImage(const VulkanContext& ctx, VkImage image, VkFormat forma
 }
 
 namespace {
-// Copies the image into `staging` (at least the image's size), waits, and hands the mapped
-// bytes to `take` (which copies them out once, into whatever element type the caller wants).
-Result<void> readbackImageVia(const VulkanContext& ctx, const Buffer& staging, VkImage image, uint32_t w, uint32_t h,
-                              size_t bytes, const ExternalState& state,
-                              const std::function<void(const void*, size_t)>& take) {
-  auto r = ctx.submitAndWait([&](VkCommandBuffer cmd) {
+// Copies the image into `staging` (at least the image's size) and waits.
+Result<void> copyImageInto(const VulkanContext& ctx, const Buffer& staging, VkImage image, uint32_t w, uint32_t h,
+                           const ExternalState& state) {
+  return ctx.submitAndWait([&](VkCommandBuffer cmd) {
     barrier(ctx, cmd, imageBarrier(image, state.stages ? state.stages : VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT,
                                    state.access ? state.access : VK_ACCESS_2_MEMORY_WRITE_BIT, state.layout,
                                    VK_PIPELINE_STAGE_2_COPY_BIT, VK_ACCESS_2_TRANSFER_READ_BIT,
@@ -105,7 +105,14 @@ Result<void> readbackImageVia(const VulkanContext& ctx, const Buffer& staging, V
     dep.pImageMemoryBarriers = &back;
     ctx.vk().vkCmdPipelineBarrier2(cmd, &dep);
   });
-  if (!r) return r.error();
+}
+
+// The same, then hands the mapped bytes to `take` (which copies them out once, into whatever
+// element type the caller wants).
+Result<void> readbackImageVia(const VulkanContext& ctx, const Buffer& staging, VkImage image, uint32_t w, uint32_t h,
+                              size_t bytes, const ExternalState& state,
+                              const std::function<void(const void*, size_t)>& take) {
+  AR_TRY(copyImageInto(ctx, staging, image, w, h, state));
   staging.invalidate();
   take(staging.mapped(), bytes);
   return {};
@@ -122,17 +129,56 @@ Result<void> readbackImageInto(const VulkanContext& ctx, VkImage image, VkFormat
 }
 } // namespace
 
+Result<void> ReadbackStaging::readAll(const VulkanContext& ctx, const std::vector<ReadbackSource>& sources,
+                                      const std::function<void(size_t, const void*, size_t)>& take) {
+  std::vector<size_t> bytes(sources.size());
+  size_t most = 0;
+  for (size_t i = 0; i < sources.size(); ++i) {
+    auto need = imageBytes(sources[i].format, sources[i].width, sources[i].height);
+    if (!need) return need.error();
+    bytes[i] = size_t(*need);
+    most = std::max(most, bytes[i]);
+  }
+  const size_t used = sources.size() > 1 ? 2 : sources.size();
+  for (size_t b = 0; b < used; ++b)
+    if (!buffers_[b].handle() || buffers_[b].size() < most) {
+      buffers_[b].reset();
+      auto made = Buffer::create(ctx, most, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::Readback);
+      if (!made) return made.error();
+      buffers_[b] = std::move(*made);
+    }
+  auto copy = [&](size_t i) {
+    const ReadbackSource& s = sources[i];
+    return copyImageInto(ctx, buffers_[i % 2], s.image, s.width, s.height, s.state);
+  };
+  if (sources.empty()) return {};
+  Result<void> copied = copy(0);
+  for (size_t i = 0; i < sources.size(); ++i) {
+    if (!copied) return copied;
+    // The next copy is submitted from a helper thread (the queue is guarded by the context),
+    // which waits for it while this thread reads the buffer just filled. Without a thread to
+    // spare it runs after the reading.
+    std::future<Result<void>> next;
+    bool deferred = false;
+    if (i + 1 < sources.size()) {
+      try {
+        next = std::async(std::launch::async, copy, i + 1);
+      } catch (const std::system_error&) {
+        deferred = true;
+      }
+    }
+    buffers_[i % 2].invalidate();
+    take(i, buffers_[i % 2].mapped(), bytes[i]);
+    if (next.valid()) copied = next.get();
+    else if (deferred) copied = copy(i + 1);
+  }
+  return {};
+}
+
 Result<void> ReadbackStaging::read(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t w, uint32_t h,
                                    const ExternalState& state, const std::function<void(const void*, size_t)>& take) {
-  auto need = imageBytes(format, w, h);
-  if (!need) return need.error();
-  if (!buffer_.handle() || buffer_.size() < *need) {
-    buffer_.reset();
-    auto b = Buffer::create(ctx, *need, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::Readback);
-    if (!b) return b.error();
-    buffer_ = std::move(*b);
-  }
-  return readbackImageVia(ctx, buffer_, image, w, h, size_t(*need), state, take);
+  return readAll(ctx, {ReadbackSource{image, format, w, h, state}},
+                 [&](size_t, const void* p, size_t n) { take(p, n); });
 }
 
 Result<std::vector<uint8_t>> readbackImage(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t w,

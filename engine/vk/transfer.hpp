@@ -26,19 +26,38 @@ Result<std::vector<uint8_t>> readbackImage(const VulkanContext& ctx, VkImage ima
 /// made available to transfers, as GpuCurvature::record leaves its outputs).
 Result<std::vector<uint8_t>> readbackBuffer(const VulkanContext& ctx, VkBuffer buffer, VkDeviceSize bytes);
 
-/// Reads images back through one staging buffer kept between calls (made at the first call,
+/// One image for ReadbackStaging::readAll: the whole of a 2-D colour image in `state` (its
+/// layout and the stages and accesses that wrote it last), left in that layout.
+struct ReadbackSource {
+  VkImage image = VK_NULL_HANDLE;
+  VkFormat format = VK_FORMAT_UNDEFINED;
+  uint32_t width = 0;
+  uint32_t height = 0;
+  ExternalState state;
+};
+
+/// Reads images back through two staging buffers kept between calls (made at the first call,
 /// grown when an image needs more), for a renderer that reads the same images every frame:
 /// after its first frame nothing is allocated, so the OS zero-fills no fresh pages (at
-/// 1920×1080 that was a third of ar-dump's read-back time). One read at a time; move-only.
+/// 1920×1080 that was a third of ar-dump's read-back time). While the caller takes one
+/// image's texels out of one buffer, the next image is copied into the other (on a helper
+/// thread that submits and waits), so the device's copy and the host's reading overlap. One
+/// call at a time; move-only.
 class ReadbackStaging {
 public:
-  /// Copies the image (in `state`, left in its layout) into the staging buffer, waits, and
-  /// hands `take` the mapped, tightly packed texels and their byte count.
+  /// Copies each source in turn and hands `take` its index, its mapped, tightly packed texels
+  /// and their byte count, in the order given, each on the calling thread. Stops at the first
+  /// failure (after the copy in flight has finished); `take` is not called for that source or
+  /// any after it.
+  Result<void> readAll(const VulkanContext& ctx, const std::vector<ReadbackSource>& sources,
+                       const std::function<void(size_t, const void*, size_t)>& take);
+
+  /// readAll for one image.
   Result<void> read(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t width, uint32_t height,
                     const ExternalState& state, const std::function<void(const void*, size_t)>& take);
 
 private:
-  Buffer buffer_;
+  Buffer buffers_[2];
 };
 
 /// readbackImage for 32-bit float formats, as floats (channels interleaved).
