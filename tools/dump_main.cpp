@@ -764,10 +764,12 @@ int main(int argc, char** argv) {
     double submit = 0, readback = 0, png = 0, exr = 0, wait = 0;
   } stages;  // summed over the rendered frames, ms
   uint32_t rendered = 0, skipped = 0;
-  // When each frame's files were complete (s since tStart) and each frame's graph time, for the
-  // steady-state rate: the first frame also pays lavapipe's shader compilation and has no
-  // frame to overlap with.
-  std::vector<double> doneAt, frameGpuMs;
+  // When each rendered frame was handed to the writer (s since tStart) and each frame's graph
+  // time, for the steady-state rate: the first frame also pays lavapipe's shader compilation and
+  // has no frame to overlap with, and the last frame's files are written with nothing beside
+  // them. From one hand-off to the next is one frame's render, read-back and wait for the
+  // writer: what each further frame costs a long run.
+  std::vector<double> handedAt, frameGpuMs;
   const uint32_t todo = lastFrame - firstFrame + 1;
   // Frame N's files are written on a second thread while frame N+1 renders (the device, or
   // lavapipe's threads, and the encoders overlap). At most one frame is in flight: its result
@@ -865,7 +867,6 @@ int main(int argc, char** argv) {
     spare = std::move(*r);
     ++rendered;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - tStart).count();
-    doneAt.push_back(elapsed);
     progress(tty, rendered + skipped, todo, elapsed, frameName(pendingFrame, ""));
     return {};
   };
@@ -934,6 +935,7 @@ int main(int argc, char** argv) {
     if (auto r = collect(); !r) return fail(r.error().message);
     pending = std::async(std::launch::async, writeFrame, WriteJob{std::move(*rf), *cam, f, time, anim.has_value(), f == lastFrame});
     pendingFrame = f;
+    handedAt.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - tStart).count());
   }
   if (auto r = collect(); !r) return fail(r.error().message);
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - tStart).count();
@@ -968,11 +970,10 @@ int main(int argc, char** argv) {
   if (rendered) {
     const double n = rendered, wall = 1000.0 * total / n;
     std::printf("ar-dump: %.1f ms per frame (graph timestamps %.1f ms), setup %.2f s\n", wall, gpuMs / n, prep);
-    if (rendered >= 2 && doneAt.size() == rendered && frameGpuMs.size() == rendered) {
-      // From the first frame's files to the last's: what each further frame costs a long run.
+    if (rendered >= 2 && handedAt.size() == rendered && frameGpuMs.size() == rendered) {
       const double m = rendered - 1;
       std::printf("ar-dump: steady state, frames 2-%u: %.1f ms per frame (graph timestamps %.1f ms)\n", rendered,
-                  1000.0 * (doneAt.back() - doneAt.front()) / m, (gpuMs - frameGpuMs.front()) / m);
+                  1000.0 * (handedAt.back() - handedAt.front()) / m, (gpuMs - frameGpuMs.front()) / m);
     }
     // Where a frame's time goes (host clock). Main thread: the graph's submission until it
     // completes, the read-back of the requested channels, and the wait for the writer thread

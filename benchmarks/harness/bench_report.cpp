@@ -296,7 +296,8 @@ std::string toMarkdown(const BenchReport& r) {
   if (!r.dump.empty()) {
     o << "\nFrame dumper (ar-dump on the default scene, every style and channel; main thread: render, readback, "
          "waiting for the writer; writer thread, beside the next frame: PNG, EXR; all frames averaged, the first "
-         "with lavapipe's shader compilation; steady = frames 2..N, from the first frame's files to the last's), "
+         "with lavapipe's shader compilation; steady = frames 2..N, from the first frame's hand-off to the writer to the last's: each "
+         "frame's render, readback and wait, without the last frame's files), "
          "ms per frame:\n\n";
     o << "| resolution | frames | wall | graph GPU | render | readback | waiting for the writer | PNG | EXR | wall ÷ GPU "
          "| steady wall | steady GPU | steady wall ÷ GPU |\n"
