@@ -378,17 +378,17 @@ Result<RenderedFrame> FrameRenderer::render(const std::function<void(VkCommandBu
   // Each image once, its channels and style picture split straight out of the mapped staging
   // memory (while the next image is copied), in the order of the exports.
   std::vector<ReadbackSource> sources;
-  std::vector<ImageHandle> read;
+  std::vector<ImageHandle> handles;  // handles[i] is sources[i]'s image
   auto add = [&](ImageHandle h) {
-    if (std::any_of(read.begin(), read.end(), [&](ImageHandle r) { return r.index == h.index; })) return;
-    read.push_back(h);
+    if (std::any_of(handles.begin(), handles.end(), [&](ImageHandle r) { return r.index == h.index; })) return;
+    handles.push_back(h);
     sources.push_back({graph_->image(h), graph_->format(h), out.width, out.height, externalStateOf(Access::TransferRead)});
   };
   for (const auto& e : im.exports) add(e.image);
   for (const auto& so : im.styleOutputs) add(so.second);
   std::vector<size_t> nonFinite;  // exported channels holding a NaN or an infinity
   AR_TRY(im.staging.readAll(ctx, sources, [&](size_t which, const void* p, size_t bytes) {
-    const ImageHandle h = read[which];
+    const ImageHandle h = handles[which];
     const uint32_t comps = formatChannels(sources[which].format);
     (void)bytes;  // pixels · comps floats, as imageBytes computed it
     // Every plane this image feeds, filled in one pass over it.
