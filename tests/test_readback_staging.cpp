@@ -76,13 +76,13 @@ TEST_F(GpuTest, ReadbackStagingHandsEveryImageBackInOrder) {
   readAndCheck(ctx(), staging, {&imgs[0], &imgs[1], &imgs[2], &imgs[3], &imgs[4]});
   // Again, reusing the buffers, in another order and with one image larger than any before.
   readAndCheck(ctx(), staging, {&imgs[4], &imgs[5], &imgs[0], &imgs[3]});
-  // One image alone (a single buffer), and read() on top of readAll.
+  // One image alone (a single buffer), twice.
   readAndCheck(ctx(), staging, {&imgs[2]});
   std::vector<float> one;
-  auto r = staging.read(ctx(), imgs[1].image.handle(), imgs[1].format, imgs[1].width, imgs[1].height, kAfterCopy,
-                        [&](const void* p, size_t bytes) {
-                          one.assign(static_cast<const float*>(p), static_cast<const float*>(p) + bytes / sizeof(float));
-                        });
+  auto r = staging.readAll(ctx(), {{imgs[1].image.handle(), imgs[1].format, imgs[1].width, imgs[1].height, kAfterCopy}},
+                           [&](size_t, const void* p, size_t bytes) {
+                             one.assign(static_cast<const float*>(p), static_cast<const float*>(p) + bytes / sizeof(float));
+                           });
   ASSERT_TRUE(r) << r.error().message;
   EXPECT_EQ(one, imgs[1].texels);
   // Every image is still in the layout it was read in (a wrong one is a validation error) and unchanged.

@@ -107,25 +107,18 @@ Result<void> copyImageInto(const VulkanContext& ctx, const Buffer& staging, VkIm
   });
 }
 
-// The same, then hands the mapped bytes to `take` (which copies them out once, into whatever
-// element type the caller wants).
-Result<void> readbackImageVia(const VulkanContext& ctx, const Buffer& staging, VkImage image, uint32_t w, uint32_t h,
-                              size_t bytes, const ExternalState& state,
-                              const std::function<void(const void*, size_t)>& take) {
-  AR_TRY(copyImageInto(ctx, staging, image, w, h, state));
-  staging.invalidate();
-  take(staging.mapped(), bytes);
-  return {};
-}
-
-// The same through a staging buffer of its own.
+// The image through a staging buffer of its own: copied, waited for, and the mapped bytes handed
+// to `take` (which copies them out once, into whatever element type the caller wants).
 Result<void> readbackImageInto(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t w, uint32_t h,
                                const ExternalState& state, const std::function<void(const void*, size_t)>& take) {
   auto need = imageBytes(format, w, h);
   if (!need) return need.error();
   auto staging = Buffer::create(ctx, *need, VK_BUFFER_USAGE_TRANSFER_DST_BIT, MemoryUsage::Readback);
   if (!staging) return staging.error();
-  return readbackImageVia(ctx, *staging, image, w, h, size_t(*need), state, take);
+  AR_TRY(copyImageInto(ctx, *staging, image, w, h, state));
+  staging->invalidate();
+  take(staging->mapped(), size_t(*need));
+  return {};
 }
 } // namespace
 
@@ -173,12 +166,6 @@ Result<void> ReadbackStaging::readAll(const VulkanContext& ctx, const std::vecto
     else if (deferred) copied = copy(i + 1);
   }
   return {};
-}
-
-Result<void> ReadbackStaging::read(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t w, uint32_t h,
-                                   const ExternalState& state, const std::function<void(const void*, size_t)>& take) {
-  return readAll(ctx, {ReadbackSource{image, format, w, h, state}},
-                 [&](size_t, const void* p, size_t n) { take(p, n); });
 }
 
 Result<std::vector<uint8_t>> readbackImage(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t w,

@@ -52,10 +52,6 @@ public:
   Result<void> readAll(const VulkanContext& ctx, const std::vector<ReadbackSource>& sources,
                        const std::function<void(size_t, const void*, size_t)>& take);
 
-  /// readAll for one image.
-  Result<void> read(const VulkanContext& ctx, VkImage image, VkFormat format, uint32_t width, uint32_t height,
-                    const ExternalState& state, const std::function<void(const void*, size_t)>& take);
-
 private:
   Buffer buffers_[2];
 };
